@@ -1,0 +1,30 @@
+cmake_minimum_required(VERSION 3.18)
+project(fenestra LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+add_compile_options(-Wall -Wextra)
+
+# Debian's Python, the one Blender 3.4 embeds; not whatever python3 is first on PATH.
+set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python the module is built for")
+find_package(Python 3.11 EXACT REQUIRED COMPONENTS Interpreter Development.Module)
+find_package(pybind11 CONFIG REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(TBB REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+# OpenImageIO's CMake package names a missing /usr/include/opencv4; its pkg-config file does not.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+
+add_subdirectory(core)
+add_subdirectory(core/bindings)
+
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests/cpp)
+endif()
+add_subdirectory(bench)

@@ -1,0 +1,23 @@
+add_library(fenestra_core STATIC
+  math/distribution.cpp
+  scene/material.cpp
+  scene/glass.cpp
+  scene/scene_desc.cpp
+  scene/scene.cpp
+  sky/sky.cpp
+  sky/cie_sky.cpp
+  sky/sun.cpp
+  film/camera.cpp
+  film/sensors.cpp
+  film/tally.cpp
+  emission/light_sources.cpp
+  emission/uniform_emission.cpp
+  emission/emission_factory.cpp
+  transport/light_tracer.cpp
+  transport/direct_light.cpp
+  session/session.cpp
+  io/image_output.cpp
+  io/scene_file.cpp
+)
+target_include_directories(fenestra_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(fenestra_core PUBLIC embree TBB::tbb PRIVATE PkgConfig::OIIO nlohmann_json::nlohmann_json)

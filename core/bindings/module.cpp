@@ -1,0 +1,403 @@
+// The pybind11 module `fenestra._core`: the C++ core as Python sees it. Array shapes and
+// dtypes are checked in the pure-Python layer; here arrays arrive as contiguous buffers.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <chrono>
+#include <future>
+
+#include "io/image_output.h"
+#include "io/scene_file.h"
+#include "session/session.h"
+
+namespace py = pybind11;
+using namespace fenestra;
+
+namespace {
+
+using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+using IntArray = py::array_t<int64_t, py::array::c_style | py::array::forcecast>;
+
+// numpy's dtype kind: b bool, i/u integer, f float, c complex, O object, U/S text.
+void check_kind(const py::array& a, const std::string& what, const std::string& allowed) {
+    char kind = a.dtype().kind();
+    if (allowed.find(kind) == std::string::npos)
+        throw py::type_error(what + " must be " + (allowed == "iu" ? "an integer" : "a numeric") +
+                             " array, got dtype " + std::string(py::str(a.dtype())));
+}
+
+std::string shape_of(const py::array& a) {
+    std::string s = "(";
+    for (py::ssize_t i = 0; i < a.ndim(); ++i) s += (i ? ", " : "") + std::to_string(a.shape(i));
+    return s + (a.ndim() == 1 ? ",)" : ")");
+}
+
+// A (N, 3) numeric array as contiguous float64, or a ValueError naming `what`.
+DoubleArray rows_of_3(const py::array& a, const std::string& what) {
+    check_kind(a, what, "iuf");
+    if (a.ndim() != 2 || a.shape(1) != 3)
+        throw py::value_error(what + " must have shape (N, 3), got " + shape_of(a));
+    return DoubleArray::ensure(a);
+}
+
+std::vector<double> to_vector(const DoubleArray& a) {
+    return {a.data(), a.data() + a.size()};
+}
+std::vector<int64_t> to_vector(const IntArray& a) {
+    return {a.data(), a.data() + a.size()};
+}
+
+Vec3 to_vec3(const std::array<double, 3>& v) {
+    return {v[0], v[1], v[2]};
+}
+std::array<double, 3> from_vec3(Vec3 v) {
+    return {v.x, v.y, v.z};
+}
+Rgb to_rgb(const std::array<double, 3>& v) {
+    return {v[0], v[1], v[2]};
+}
+std::array<double, 3> from_rgb(Rgb c) {
+    return {c.r, c.g, c.b};
+}
+
+std::vector<Vec3> to_points(const DoubleArray& a) {
+    std::vector<Vec3> v(a.size() / 3);
+    for (std::size_t i = 0; i < v.size(); ++i)
+        v[i] = {a.data()[3 * i], a.data()[3 * i + 1], a.data()[3 * i + 2]};
+    return v;
+}
+
+py::array_t<double> points_array(const std::vector<Vec3>& v) {
+    py::array_t<double> a({static_cast<py::ssize_t>(v.size()), py::ssize_t(3)});
+    auto m = a.mutable_unchecked<2>();
+    for (std::size_t i = 0; i < v.size(); ++i) {
+        m(i, 0) = v[i].x;
+        m(i, 1) = v[i].y;
+        m(i, 2) = v[i].z;
+    }
+    return a;
+}
+
+template <class T>
+py::array_t<T> image_array(const std::vector<T>& data, int height, int width, int channels) {
+    std::vector<py::ssize_t> shape{height, width};
+    if (channels > 1) shape.push_back(channels);
+    py::array_t<T> a(shape);
+    std::copy(data.begin(), data.end(), a.mutable_data());
+    return a;
+}
+
+// Runs the session off the Python thread, polling for Ctrl-C so a long render stays
+// interruptible while the GIL is released.
+bool run_interruptible(Session& session, int passes, double seconds) {
+    py::gil_scoped_release release;
+    auto result = std::async(std::launch::async, [&] { return session.run(passes, seconds); });
+    while (result.wait_for(std::chrono::milliseconds(50)) != std::future_status::ready) {
+        py::gil_scoped_acquire acquire;
+        if (PyErr_CheckSignals() != 0) {
+            session.cancel();
+            result.wait();
+            throw py::error_already_set();
+        }
+    }
+    return result.get();
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+    m.doc() = "Fenestra's C++ core: forward Monte Carlo daylight transport.";
+    py::register_exception_translator([](std::exception_ptr p) {
+        try {
+            if (p) std::rethrow_exception(p);
+        } catch (const std::invalid_argument& e) {
+            PyErr_SetString(PyExc_ValueError, e.what());
+        }
+    });
+    m.attr("SCENE_FILE_VERSION") = kSceneFileVersion;
+
+    py::class_<Material>(m, "Material")
+        .def_static("diffuse", [](std::array<double, 3> r) { return Material::diffuse(to_rgb(r)); })
+        .def_static("black", &Material::black)
+        .def_static("glass", &Material::glass, py::arg("ior"), py::arg("transmissivity"))
+        .def_static("emitter",
+                    [](std::array<double, 3> l, std::array<double, 3> r) {
+                        return Material::emitter(to_rgb(l), to_rgb(r));
+                    })
+        .def_property_readonly("kind",
+                               [](const Material& m) {
+                                   const char* names[] = {"diffuse", "black", "glass", "emitter"};
+                                   return std::string(names[static_cast<int>(m.kind)]);
+                               })
+        .def_property_readonly("reflectance",
+                               [](const Material& m) { return from_rgb(m.reflectance); })
+        .def_property_readonly("luminance", [](const Material& m) { return from_rgb(m.luminance); })
+        .def_readonly("ior", &Material::ior)
+        .def_readonly("transmissivity", &Material::transmissivity)
+        .def("__repr__", &Material::describe);
+
+    py::class_<Sky>(m, "Sky")
+        .def_static(
+            "cie",
+            [](int type, double elevation, double azimuth, std::optional<double> e_hz,
+               std::optional<double> lz) {
+                return Sky::cie(type, elevation, azimuth, e_hz.value_or(0.0), lz.value_or(0.0));
+            },
+            py::arg("sky_type"), py::arg("sun_elevation"), py::arg("sun_azimuth"),
+            py::arg("horizontal_illuminance") = py::none(),
+            py::arg("zenith_luminance") = py::none())
+        .def_static("uniform", &Sky::uniform, py::arg("luminance"))
+        .def_static(
+            "table",
+            [](const py::array& theta, const py::array& phi, const py::array& l) {
+                check_kind(theta, "sky table theta", "iuf");
+                check_kind(phi, "sky table phi", "iuf");
+                check_kind(l, "sky table luminance", "iuf");
+                if (theta.ndim() != 1 || phi.ndim() != 1)
+                    throw py::value_error("sky table theta and phi must be 1-D arrays");
+                if (l.ndim() != 2 || l.shape(0) != theta.shape(0) || l.shape(1) != phi.shape(0))
+                    throw py::value_error(
+                        "sky table luminance must have shape (len(theta), len(phi)) = (" +
+                        std::to_string(theta.shape(0)) + ", " + std::to_string(phi.shape(0)) +
+                        "), got " + shape_of(l));
+                return Sky::table(to_vector(DoubleArray::ensure(theta)),
+                                  to_vector(DoubleArray::ensure(phi)),
+                                  to_vector(DoubleArray::ensure(l)));
+            },
+            py::arg("theta_deg"), py::arg("phi_deg"), py::arg("luminance"))
+        .def("luminance",
+             [](const Sky& s, std::array<double, 3> v) {
+                 return s.luminance(normalize(to_vec3(v)));
+             })
+        .def("illuminance",
+             [](const Sky& s, std::array<double, 3> n) {
+                 return s.illuminance(normalize(to_vec3(n)));
+             })
+        .def_property_readonly("horizontal_illuminance", &Sky::horizontal_illuminance)
+        .def_property_readonly("theta_deg", &Sky::theta_deg)
+        .def_property_readonly("phi_deg", &Sky::phi_deg)
+        .def_property_readonly("values",
+                               [](const Sky& s) {
+                                   return image_array(s.values(), int(s.theta_deg().size()),
+                                                      int(s.phi_deg().size()), 1);
+                               })
+        .def("__repr__", [](const Sky& s) { return "Sky(" + s.description() + ")"; });
+
+    py::class_<Sun>(m, "Sun")
+        .def(py::init<double, double, double, double>(), py::arg("elevation"), py::arg("azimuth"),
+             py::arg("normal_illuminance"), py::arg("angular_diameter") = 0.53)
+        .def_readonly("elevation", &Sun::elevation_deg)
+        .def_readonly("azimuth", &Sun::azimuth_deg)
+        .def_readonly("normal_illuminance", &Sun::normal_illuminance)
+        .def_readonly("angular_diameter", &Sun::angular_diameter_deg)
+        .def_property_readonly("direction", [](const Sun& s) { return from_vec3(s.direction()); })
+        .def("__repr__", [](const Sun& s) {
+            return "Sun(elevation=" + std::to_string(s.elevation_deg) +
+                   ", azimuth=" + std::to_string(s.azimuth_deg) +
+                   ", normal_illuminance=" + std::to_string(s.normal_illuminance) + ")";
+        });
+
+    py::class_<Camera>(m, "Camera")
+        .def(py::init([](std::array<double, 3> pos, std::array<double, 3> at,
+                         std::array<double, 3> up, double fov, int w, int h) {
+                 return Camera(to_vec3(pos), to_vec3(at), to_vec3(up), fov, w, h);
+             }),
+             py::arg("position"), py::arg("look_at"),
+             py::arg("up") = std::array<double, 3>{0, 0, 1}, py::arg("fov") = 60.0,
+             py::arg("width") = 640, py::arg("height") = 480)
+        .def_property_readonly("position", [](const Camera& c) { return from_vec3(c.position); })
+        .def_property_readonly("look_at", [](const Camera& c) { return from_vec3(c.look_at); })
+        .def_property_readonly("up", [](const Camera& c) { return from_vec3(c.up); })
+        .def_readonly("fov", &Camera::fov_deg)
+        .def_readonly("width", &Camera::width)
+        .def_readonly("height", &Camera::height);
+
+    py::class_<Sensors>(m, "Sensors")
+        .def(py::init([](const py::array& p, const py::array& n) {
+                 return Sensors(to_points(rows_of_3(p, "sensor points")),
+                                to_points(rows_of_3(n, "sensor normals")));
+             }),
+             py::arg("points"), py::arg("normals"))
+        .def_property_readonly("points", [](const Sensors& s) { return points_array(s.points); })
+        .def_property_readonly("normals", [](const Sensors& s) { return points_array(s.normals); })
+        .def("__len__", &Sensors::size);
+
+    py::class_<SceneDesc>(m, "Scene")
+        .def(py::init<>())
+        .def(
+            "add_mesh",
+            [](SceneDesc& s, const py::array& v, const py::array& t, const Material& mat,
+               const py::object& portal, std::optional<std::string> name) {
+                std::string n = name.value_or("mesh" + std::to_string(s.meshes.size()));
+                DoubleArray verts = rows_of_3(v, "mesh '" + n + "': vertices");
+                check_kind(t, "mesh '" + n + "': triangles", "iu");
+                if (t.ndim() != 2 || t.shape(1) != 3)
+                    throw py::value_error(
+                        "mesh '" + n + "': triangles must have shape (M, 3), got " + shape_of(t));
+                std::vector<int64_t> tags;
+                if (!portal.is_none()) {
+                    py::array p = py::array::ensure(portal);
+                    if (!p)
+                        throw py::type_error("mesh '" + n +
+                                             "': portal must be None or an array of face tags");
+                    check_kind(p, "mesh '" + n + "': portal", "iu");
+                    if (p.ndim() != 1 || p.shape(0) != t.shape(0))
+                        throw py::value_error("mesh '" + n + "': portal must have shape (M,) = (" +
+                                              std::to_string(t.shape(0)) + ",), got " +
+                                              shape_of(p));
+                    tags = to_vector(IntArray::ensure(p));
+                }
+                std::size_t before = s.warnings.size();
+                s.add_mesh(n, to_vector(verts), to_vector(IntArray::ensure(t)), mat, tags);
+                for (std::size_t w = before; w < s.warnings.size(); ++w)
+                    if (PyErr_WarnEx(PyExc_UserWarning, s.warnings[w].c_str(), 1) != 0)
+                        throw py::error_already_set();
+            },
+            py::arg("vertices"), py::arg("triangles"),
+            py::arg("material") = Material::diffuse(Rgb(0.5)), py::arg("portal") = py::none(),
+            py::arg("name") = py::none())
+        .def_readwrite("sky", &SceneDesc::sky)
+        .def_readwrite("sun", &SceneDesc::sun)
+        .def_readwrite("camera", &SceneDesc::camera)
+        .def_readwrite("sensors", &SceneDesc::sensors)
+        .def_property(
+            "region",
+            [](const SceneDesc& s) -> std::optional<std::array<int, 4>> {
+                if (!s.region) return std::nullopt;
+                return std::array<int, 4>{s.region->x0, s.region->y0, s.region->x1, s.region->y1};
+            },
+            [](SceneDesc& s, std::optional<std::array<int, 4>> r) {
+                if (!r) {
+                    s.region.reset();
+                    return;
+                }
+                auto old = s.region;
+                s.region = Region{(*r)[0], (*r)[1], (*r)[2], (*r)[3]};
+                try {
+                    s.check_region();
+                } catch (...) {
+                    s.region = old;
+                    throw;
+                }
+            })
+        .def_readonly("warnings", &SceneDesc::warnings)
+        .def_property_readonly("triangle_count", &SceneDesc::triangle_count)
+        .def_property_readonly("vertex_count", &SceneDesc::vertex_count)
+        .def_property_readonly("materials", [](const SceneDesc& s) { return s.materials; })
+        .def_property_readonly(
+            "meshes",
+            [](const SceneDesc& s) {
+                py::list out;
+                for (const auto& r : s.meshes)
+                    out.append(py::make_tuple(r.name, r.first_triangle, r.triangle_count));
+                return out;
+            })
+        .def_property_readonly(
+            "vertices",
+            [](const SceneDesc& s) { return image_array(s.vertices, int(s.vertex_count()), 3, 1); })
+        .def_property_readonly("triangles",
+                               [](const SceneDesc& s) {
+                                   return image_array(s.triangles, int(s.triangle_count()), 3, 1);
+                               })
+        .def_property_readonly("material_ids",
+                               [](const SceneDesc& s) {
+                                   return py::array_t<uint32_t>(s.material_ids.size(),
+                                                                s.material_ids.data());
+                               })
+        .def_property_readonly("portal_tags",
+                               [](const SceneDesc& s) {
+                                   return py::array_t<int32_t>(s.portal_tags.size(),
+                                                               s.portal_tags.data());
+                               })
+        .def("save", [](const SceneDesc& s, const std::string& path) { save_scene(s, path); });
+    m.def(
+        "load_scene", [](const std::string& path) { return load_scene(path); }, py::arg("path"));
+
+    py::class_<Session>(m, "Session")
+        .def(py::init([](const SceneDesc& scene, std::optional<Camera> camera,
+                         std::optional<Sensors> sensors, std::string emission,
+                         std::optional<double> defensive, uint64_t seed, int threads,
+                         uint64_t rays_per_pass, int sky_samples, int direct_passes) {
+                 SessionOptions o;
+                 o.emission = std::move(emission);
+                 o.defensive = defensive;
+                 o.seed = seed;
+                 o.threads = threads;
+                 o.rays_per_pass = rays_per_pass;
+                 o.sky_samples = sky_samples;
+                 o.direct_passes = direct_passes;
+                 py::gil_scoped_release release;  // building the BVH and tables can take a while
+                 return std::make_unique<Session>(scene, std::move(camera), std::move(sensors), o);
+             }),
+             py::arg("scene"), py::arg("camera") = py::none(), py::arg("sensors") = py::none(),
+             py::arg("emission") = "uniform", py::arg("defensive") = py::none(),
+             py::arg("seed") = 0, py::arg("threads") = 0,
+             py::arg("rays_per_pass") = SessionOptions{}.rays_per_pass,
+             py::arg("sky_samples") = SessionOptions{}.sky_samples,
+             py::arg("direct_passes") = SessionOptions{}.direct_passes)
+        .def(
+            "run",
+            [](Session& s, std::optional<int> passes, std::optional<double> seconds) {
+                if (passes && *passes < 0) throw py::value_error("passes must be >= 0");
+                if (seconds && !(*seconds >= 0)) throw py::value_error("seconds must be >= 0");
+                return run_interruptible(s, passes.value_or(-1), seconds.value_or(-1.0));
+            },
+            py::arg("passes") = py::none(), py::arg("seconds") = py::none(),
+            "Blocking; releases the GIL. Runs `passes` more passes or for `seconds` (one pass "
+            "with neither). Returns False when cancelled.")
+        .def("cancel", &Session::cancel)
+        .def_property_readonly("width", &Session::width)
+        .def_property_readonly("height", &Session::height)
+        .def("luminance",
+             [](const Session& s) {
+                 return image_array(s.frame().luminance, s.height(), s.width(), 1);
+             })
+        .def("image",
+             [](const Session& s) { return image_array(s.frame().rgb, s.height(), s.width(), 3); })
+        .def("luminance_error",
+             [](const Session& s) {
+                 return image_array(s.luminance_error(), s.height(), s.width(), 1);
+             })
+        .def("illuminance",
+             [](const Session& s) {
+                 auto e = s.illuminance();
+                 return py::array_t<double>(e.size(), e.data());
+             })
+        .def("illuminance_error",
+             [](const Session& s) {
+                 auto e = s.illuminance_error();
+                 return py::array_t<double>(e.size(), e.data());
+             })
+        .def("stats",
+             [](const Session& s) {
+                 SessionStats st = s.stats();
+                 py::dict d;
+                 d["passes"] = st.passes;
+                 d["rays_emitted"] = st.rays_emitted;
+                 d["seconds"] = st.seconds;
+                 d["rays_per_second"] = st.rays_per_second;
+                 d["useful_fraction"] = st.useful_fraction;
+                 d["useful_fraction_per_pass"] = st.useful_fraction_per_pass;
+                 d["threads"] = st.threads;
+                 d["emission"] = st.emission;
+                 d["warnings"] = st.warnings;
+                 return d;
+             })
+        .def(
+            "save",
+            [](const Session& s, const std::string& path, double exposure) {
+                FrameImage f = s.frame();
+                py::gil_scoped_release release;
+                write_image(f, path, exposure);
+            },
+            py::arg("path"), py::arg("exposure") = 0.0)
+        .def(
+            "save_false_colour",
+            [](const Session& s, const std::string& path, double lo, double hi) {
+                FrameImage f = s.frame();
+                py::gil_scoped_release release;
+                write_false_colour(f, path, lo, hi);
+            },
+            py::arg("path"), py::arg("min_cdm2") = 0.0, py::arg("max_cdm2") = 0.0);
+}

@@ -1,0 +1,23 @@
+#include "emission/emission_factory.h"
+
+#include <stdexcept>
+
+#include "emission/uniform_emission.h"
+
+namespace fenestra {
+
+std::unique_ptr<EmissionStrategy> make_emission(const std::string& name,
+                                                const LightSources& sources,
+                                                std::optional<double> defensive) {
+    if (defensive && !(*defensive >= 0 && *defensive <= 1))
+        throw std::invalid_argument("defensive fraction must be in [0, 1], got " +
+                                    std::to_string(*defensive));
+    if (name == "uniform") return std::make_unique<UniformEmission>(sources);
+    if (name == "portal" || name == "adaptive" || name == "portal+adaptive")
+        throw std::invalid_argument("emission '" + name +
+                                    "' is not available in this version yet; use 'uniform'");
+    throw std::invalid_argument("unknown emission '" + name +
+                                "': choose uniform, portal, adaptive or portal+adaptive");
+}
+
+}  // namespace fenestra

@@ -1,0 +1,30 @@
+#pragma once
+// How forward rays are emitted. Each strategy is one file behind this interface: `uniform`
+// here, `portal` and `adaptive` next. A strategy samples rays, evaluates its density for any
+// ray (so strategies can be mixed), and learns from per-ray feedback.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "emission/emitted_ray.h"
+#include "math/rng.h"
+
+namespace fenestra {
+
+class EmissionStrategy {
+  public:
+    virtual ~EmissionStrategy() = default;
+    virtual std::string name() const = 0;
+    virtual EmittedRay sample(Rng& rng) const = 0;
+    // Density of `ray` under this strategy, in the measure the sources use (projected area
+    // times solid angle); 0 where the strategy cannot produce it.
+    virtual double density(const EmittedRay& ray) const = 0;
+    // Σ_P A_P² of one ray over pixels and sensors, A_P its contribution under the source's
+    // own density. Called concurrently from the tracing threads.
+    virtual void feedback(const EmittedRay& /*ray*/, double /*sum_a2*/) {}
+    // Between passes, with no tracing under way: rebuild whatever was learned.
+    virtual void end_pass() {}
+    virtual std::vector<std::string> warnings() const { return {}; }
+};
+
+}  // namespace fenestra

@@ -1,0 +1,22 @@
+#pragma once
+#include <cstdint>
+
+#include "math/vec3.h"
+
+namespace fenestra {
+
+enum class Source : uint8_t { Sky, Sun, Surface };
+
+// One forward ray as an emission strategy draws it.
+struct EmittedRay {
+    Vec3 origin, direction;
+    // g/p: the source's radiance over the density the ray was drawn with (in projected area
+    // times solid angle). What one ray carries before dividing by the number of rays.
+    Rgb flux;
+    Source source = Source::Sky;
+    uint32_t triangle = 0;  // Surface: the emitting triangle
+    uint32_t cell = 0;      // strategy-specific index for feedback
+    double flux_luminance() const { return flux.luminance(); }
+};
+
+}  // namespace fenestra

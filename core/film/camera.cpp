@@ -1,0 +1,47 @@
+#include "film/camera.h"
+
+#include <stdexcept>
+#include <string>
+
+namespace fenestra {
+
+Camera::Camera(Vec3 position_, Vec3 look_at_, Vec3 up_, double fov, int w, int h)
+    : position(position_), look_at(look_at_), up(up_), fov_deg(fov), width(w), height(h) {
+    if (w <= 0 || h <= 0)
+        throw std::invalid_argument("camera film must have positive size, got " +
+                                    std::to_string(w) + " x " + std::to_string(h));
+    if (!is_finite(position) || !is_finite(look_at) || !is_finite(up))
+        throw std::invalid_argument("camera position, look_at and up must be finite");
+    if (!(fov > 0 && fov < 180))
+        throw std::invalid_argument("camera fov must be in (0, 180) degrees");
+    Vec3 f = look_at - position;
+    if (length(f) == 0) throw std::invalid_argument("camera look_at equals its position");
+    forward_ = normalize(f);
+    Vec3 r = cross(forward_, up);
+    if (length(r) < 1e-9)
+        throw std::invalid_argument("camera up is parallel to the view direction");
+    right_ = normalize(r);
+    down_ = cross(forward_, right_);
+    tan_x_ = std::tan(radians(fov) / 2);
+    tan_y_ = tan_x_ * h / w;
+}
+
+Vec3 Camera::direction(double px, double py) const {
+    double sx = (2 * px / width - 1) * tan_x_, sy = (2 * py / height - 1) * tan_y_;
+    return normalize(forward_ + right_ * sx + down_ * sy);
+}
+
+Camera::Projection Camera::project(Vec3 d) const {
+    Projection p;
+    double z = dot(d, forward_);
+    if (z <= 0) return p;
+    double px = (dot(d, right_) / z / tan_x_ + 1) * 0.5 * width;
+    double py = (dot(d, down_) / z / tan_y_ + 1) * 0.5 * height;
+    if (!(px >= 0 && px < width && py >= 0 && py < height)) return p;
+    p.visible = true;
+    p.pixel = static_cast<int>(py) * width + static_cast<int>(px);
+    p.cos_axis = z / length(d);
+    return p;
+}
+
+}  // namespace fenestra

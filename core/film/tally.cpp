@@ -1,0 +1,66 @@
+#include "film/tally.h"
+
+#include <algorithm>
+
+namespace fenestra {
+
+void Tally::clear() {
+    for (auto* v : {&pixel_rgb, &pixel_sq, &sensor_sum, &sensor_sq})
+        std::fill(v->begin(), v->end(), 0.0);
+    useful = 0;
+}
+
+void Tally::add(const Tally& o) {
+    auto add_vec = [](std::vector<double>& a, const std::vector<double>& b) {
+        for (std::size_t i = 0; i < a.size(); ++i) a[i] += b[i];
+    };
+    add_vec(pixel_rgb, o.pixel_rgb);
+    add_vec(pixel_sq, o.pixel_sq);
+    add_vec(sensor_sum, o.sensor_sum);
+    add_vec(sensor_sq, o.sensor_sq);
+    useful += o.useful;
+}
+
+Estimate estimate(double sum, double sum_sq, double n) {
+    if (n <= 0) return {};
+    double mean = sum / n;
+    double var = std::max(0.0, sum_sq / n - mean * mean);
+    return {mean, std::sqrt(var / n)};
+}
+
+void RayScratch::add_sensor(int sensor, double lux) {
+    if (!(lux > 0)) return;
+    if (sensor_value_[sensor] == 0.0) sensors_touched_.push_back(sensor);
+    sensor_value_[sensor] += lux;
+}
+
+double RayScratch::fold_into(Tally& tally) {
+    if (pixels_.empty() && sensors_touched_.empty()) return 0.0;
+    double sum_sq = 0;
+    std::sort(pixels_.begin(), pixels_.end(),
+              [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (std::size_t i = 0; i < pixels_.size();) {
+        int p = pixels_[i].first;
+        Rgb v;
+        for (; i < pixels_.size() && pixels_[i].first == p; ++i) v += pixels_[i].second;
+        tally.pixel_rgb[3 * p] += v.r;
+        tally.pixel_rgb[3 * p + 1] += v.g;
+        tally.pixel_rgb[3 * p + 2] += v.b;
+        double y = v.luminance();
+        tally.pixel_sq[p] += y * y;
+        sum_sq += y * y;
+    }
+    for (int s : sensors_touched_) {
+        double e = sensor_value_[s];
+        tally.sensor_sum[s] += e;
+        tally.sensor_sq[s] += e * e;
+        sum_sq += e * e;
+        sensor_value_[s] = 0.0;
+    }
+    pixels_.clear();
+    sensors_touched_.clear();
+    ++tally.useful;
+    return sum_sq;
+}
+
+}  // namespace fenestra

@@ -1,0 +1,49 @@
+#pragma once
+// Per-pixel and per-sensor sums of independent samples and of their squares: the film's
+// estimate and its estimated error come from these.
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "math/vec3.h"
+
+namespace fenestra {
+
+struct Tally {
+    std::vector<double> pixel_rgb, pixel_sq;  // 3 per pixel; Y² per pixel
+    std::vector<double> sensor_sum, sensor_sq;
+    uint64_t useful = 0;  // samples that added anything
+
+    Tally() = default;
+    Tally(std::size_t pixels, std::size_t sensors)
+        : pixel_rgb(3 * pixels), pixel_sq(pixels), sensor_sum(sensors), sensor_sq(sensors) {}
+    void clear();
+    void add(const Tally& other);
+    Rgb pixel(std::size_t i) const {
+        return {pixel_rgb[3 * i], pixel_rgb[3 * i + 1], pixel_rgb[3 * i + 2]};
+    }
+};
+
+// Mean and standard error of the mean from n samples' sum and sum of squares.
+struct Estimate {
+    double mean = 0, error = 0;
+};
+Estimate estimate(double sum, double sum_sq, double n);
+
+// What one forward ray adds. A ray may reach a pixel or sensor more than once; its samples
+// must be summed before squaring, so contributions wait here until the ray ends.
+class RayScratch {
+  public:
+    explicit RayScratch(std::size_t sensors) : sensor_value_(sensors, 0.0) {}
+    void add_pixel(int pixel, Rgb value) { pixels_.emplace_back(pixel, value); }
+    void add_sensor(int sensor, double lux);
+    // Folds the ray into `tally`; returns the sum of its squared values (Y), then clears.
+    double fold_into(Tally& tally);
+
+  private:
+    std::vector<std::pair<int, Rgb>> pixels_;
+    std::vector<double> sensor_value_;
+    std::vector<int> sensors_touched_;
+};
+
+}  // namespace fenestra

@@ -1,0 +1,86 @@
+#pragma once
+// The compiled scene: triangles in an Embree BVH with per-triangle shading data.
+#include <embree3/rtcore.h>
+
+#include <memory>
+#include <vector>
+
+#include "scene/scene_desc.h"
+
+namespace fenestra {
+
+struct Hit {
+    bool found = false;
+    double t = 0;
+    uint32_t triangle = 0;
+    Vec3 point, normal;  // unit geometric normal
+};
+
+// Collects the rays a trace issued, so a benchmark can replay them through raw Embree.
+struct RayRecord {
+    float origin[3], direction[3], tnear, tfar;
+    bool occlusion;
+};
+
+class Scene {
+  public:
+    explicit Scene(const SceneDesc& desc);
+    Scene(const Scene&) = delete;
+    Scene& operator=(const Scene&) = delete;
+
+    Hit intersect(Vec3 origin, Vec3 direction, double tnear, double tfar) const;
+    // Fraction of light carried from `origin` along `direction` over `distance` (infinite for
+    // the sky): 1 in the clear, the product of glass transmittances, 0 when blocked.
+    double transmittance(Vec3 origin, Vec3 direction, double distance) const;
+    // The first surface that is not glass, and the transmittance of the panes before it.
+    struct ThroughGlass {
+        Hit hit;
+        double carried = 1.0;
+    };
+    ThroughGlass trace_through_glass(Vec3 origin, Vec3 direction, double tfar) const;
+
+    const Material& material(uint32_t triangle) const {
+        return materials_[material_ids_[triangle]];
+    }
+    Vec3 normal(uint32_t triangle) const { return normals_[triangle]; }
+    double area(uint32_t triangle) const { return areas_[triangle]; }
+    Vec3 vertex(uint32_t triangle, int k) const;
+    std::size_t triangle_count() const { return normals_.size(); }
+    const std::vector<uint32_t>& emitter_triangles() const { return emitters_; }
+    int32_t portal_tag(uint32_t triangle) const { return portal_tags_[triangle]; }
+
+    Vec3 center() const { return center_; }
+    double radius() const { return radius_; }
+    // Offset that keeps a ray from finding the surface it leaves, for this scene's scale.
+    double epsilon() const { return epsilon_; }
+
+    // Rays are recorded into `log` (one vector per calling thread slot) while it is set.
+    void set_ray_log(std::vector<std::vector<RayRecord>>* log) { ray_log_ = log; }
+    RTCScene embree_scene() const { return rtc_scene_.get(); }
+
+  private:
+    void record(Vec3 o, Vec3 d, double tnear, double tfar, bool occlusion) const;
+
+    struct DeviceDeleter {
+        void operator()(RTCDevice d) const { rtcReleaseDevice(d); }
+    };
+    struct SceneDeleter {
+        void operator()(RTCScene s) const { rtcReleaseScene(s); }
+    };
+    std::unique_ptr<RTCDeviceTy, DeviceDeleter> device_;
+    std::unique_ptr<RTCSceneTy, SceneDeleter> rtc_scene_;
+
+    std::vector<float> vertices_;
+    std::vector<uint32_t> triangles_, material_ids_;
+    std::vector<int32_t> portal_tags_;
+    std::vector<Material> materials_;
+    std::vector<Vec3> normals_;
+    std::vector<double> areas_;
+    std::vector<uint32_t> emitters_;
+    bool has_glass_ = false;
+    Vec3 center_;
+    double radius_ = 0, epsilon_ = 0;
+    std::vector<std::vector<RayRecord>>* ray_log_ = nullptr;
+};
+
+}  // namespace fenestra

@@ -1,0 +1,249 @@
+#include "session/session.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <chrono>
+#include <functional>
+#include <stdexcept>
+
+#include "emission/emission_factory.h"
+
+namespace fenestra {
+namespace {
+
+// How often, in rays or pixels, workers look at the stop flag: well under 0.2 s of work.
+constexpr int kStopCheckInterval = 64;
+
+Receivers make_receivers(const Scene& scene, std::optional<Camera> camera,
+                         std::optional<Sensors> sensors) {
+    Receivers r;
+    r.camera = std::move(camera);
+    if (sensors) {
+        r.sensors = std::move(*sensors);
+        // Sensors usually sit on a surface; lift them so their rays do not find it.
+        for (std::size_t s = 0; s < r.sensors.size(); ++s)
+            r.sensors.points[s] += r.sensors.normals[s] * (10 * scene.epsilon());
+    }
+    return r;
+}
+
+int arena_threads(int threads) {
+    if (threads < 0) throw std::invalid_argument("threads must be >= 0 (0: all cores)");
+    return threads == 0 ? tbb::task_arena::automatic : threads;
+}
+
+using Clock = std::chrono::steady_clock;
+
+}  // namespace
+
+Session::Session(const SceneDesc& scene, std::optional<Camera> camera,
+                 std::optional<Sensors> sensors, SessionOptions options)
+    : desc_(scene),
+      options_(std::move(options)),
+      scene_(desc_),
+      receivers_(make_receivers(scene_, camera ? camera : desc_.camera,
+                                sensors ? sensors : desc_.sensors)),
+      sources_(scene_, desc_.sky, desc_.sun),
+      strategy_(make_emission(options_.emission, sources_, options_.defensive)),
+      tracer_(scene_, receivers_),
+      direct_light_(sources_, receivers_, options_.sky_samples),
+      arena_(arena_threads(options_.threads)) {
+    if (options_.rays_per_pass == 0) throw std::invalid_argument("rays_per_pass must be positive");
+    if (options_.sky_samples <= 0) throw std::invalid_argument("sky_samples must be positive");
+    if (options_.direct_passes <= 0) throw std::invalid_argument("direct_passes must be positive");
+    if (!receivers_.camera && receivers_.sensors.size() == 0)
+        throw std::invalid_argument("session needs a camera or sensors to measure with");
+    warnings_ = desc_.warnings;
+    if (sources_.total_flux() <= 0)
+        warnings_.push_back("scene has no light: no sky, no sun and no emitting surface");
+    const std::size_t pixels = receivers_.pixel_count(), sensors_n = receivers_.sensors.size();
+    const int chunks = arena_.max_concurrency();
+    chunk_tallies_.assign(chunks, Tally(pixels, sensors_n));
+    chunk_scratch_.assign(chunks, RayScratch(sensors_n));
+    direct_stage_ = forward_ = direct_ = Tally(pixels, sensors_n);
+}
+
+Session::~Session() = default;
+
+bool Session::run(int passes, double seconds) {
+    cancel_requested_ = false;
+    const auto start = Clock::now();
+    const bool timed = seconds >= 0;
+    if (passes < 0 && !timed) passes = 1;
+    auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
+    int done = 0;
+    bool cancelled = false;
+    while (passes < 0 || done < passes) {
+        if (timed && elapsed() >= seconds) break;
+        // Past the time limit, a pass is abandoned only if this run already finished one.
+        auto stop = [&] {
+            return cancel_requested_.load() || (timed && done > 0 && elapsed() >= seconds);
+        };
+        if (!run_pass(stop)) {
+            cancelled = cancel_requested_.load();
+            break;
+        }
+        ++done;
+    }
+    std::lock_guard<std::mutex> lock(results_mutex_);
+    seconds_ += elapsed();
+    return !cancelled;
+}
+
+bool Session::run_pass(const std::function<bool()>& stop) {
+    const uint64_t n = sources_.total_flux() > 0 ? options_.rays_per_pass : 0;
+    const int chunks = static_cast<int>(chunk_tallies_.size());
+    const uint64_t pass_seed = mix_seed(options_.seed, static_cast<uint64_t>(passes_));
+    std::atomic<bool> aborted{false};
+
+    arena_.execute([&] {
+        tbb::parallel_for(
+            tbb::blocked_range<int>(0, chunks, 1),
+            [&](const tbb::blocked_range<int>& range) {
+                for (int c = range.begin(); c != range.end(); ++c) {
+                    Tally& tally = chunk_tallies_[c];
+                    RayScratch& scratch = chunk_scratch_[c];
+                    tally.clear();
+                    Rng rng(pass_seed, static_cast<uint64_t>(c));
+                    for (uint64_t i = n * c / chunks; i < n * (c + 1) / chunks; ++i) {
+                        if (i % kStopCheckInterval == 0 && (aborted || stop())) {
+                            aborted = true;
+                            return;
+                        }
+                        EmittedRay ray = strategy_->sample(rng);
+                        tracer_.trace(ray, rng, scratch);
+                        double sum_sq = scratch.fold_into(tally);
+                        double g_over_p = ray.flux_luminance();
+                        if (sum_sq > 0 && g_over_p > 0)
+                            strategy_->feedback(ray, sum_sq / (g_over_p * g_over_p));
+                    }
+                }
+            },
+            tbb::simple_partitioner());
+    });
+    if (aborted) return false;
+
+    const bool gather_direct = direct_samples_ < options_.direct_passes;
+    if (gather_direct) {
+        direct_stage_.clear();
+        const uint64_t direct_seed = mix_seed(pass_seed, 0xD1EC7);
+        const int w = width(), h = height();
+        arena_.execute([&] {
+            tbb::parallel_for(0, h, [&](int y) {
+                if (aborted || stop()) {
+                    aborted = true;
+                    return;
+                }
+                for (int x = 0; x < w; ++x) {
+                    const int p = y * w + x;
+                    Rng rng(direct_seed, static_cast<uint64_t>(p));
+                    Rgb v = direct_light_.camera_sample(x, y, rng);
+                    direct_stage_.pixel_rgb[3 * p] = v.r;
+                    direct_stage_.pixel_rgb[3 * p + 1] = v.g;
+                    direct_stage_.pixel_rgb[3 * p + 2] = v.b;
+                    direct_stage_.pixel_sq[p] = v.luminance() * v.luminance();
+                }
+            });
+            tbb::parallel_for(std::size_t(0), sensor_count(), [&](std::size_t s) {
+                if (aborted || stop()) {
+                    aborted = true;
+                    return;
+                }
+                Rng rng(direct_seed, (1ULL << 40) + s);
+                double e = direct_light_.sensor_sample(s, rng);
+                direct_stage_.sensor_sum[s] = e;
+                direct_stage_.sensor_sq[s] = e * e;
+            });
+        });
+        if (aborted) return false;
+    }
+
+    std::lock_guard<std::mutex> lock(results_mutex_);
+    uint64_t useful = 0;
+    for (const Tally& t : chunk_tallies_) {
+        forward_.add(t);
+        useful += t.useful;
+    }
+    if (gather_direct) {
+        direct_.add(direct_stage_);
+        ++direct_samples_;
+    }
+    rays_ += n;
+    ++passes_;
+    useful_per_pass_.push_back(n ? static_cast<double>(useful) / n : 0.0);
+    strategy_->end_pass();
+    return true;
+}
+
+FrameImage Session::frame() const {
+    std::lock_guard<std::mutex> lock(results_mutex_);
+    FrameImage f;
+    f.width = width();
+    f.height = height();
+    const std::size_t pixels = receivers_.pixel_count();
+    f.rgb.resize(3 * pixels);
+    f.luminance.resize(pixels);
+    const double fwd = rays_ ? 1.0 / rays_ : 0.0,
+                 dir = direct_samples_ ? 1.0 / direct_samples_ : 0.0;
+    for (std::size_t p = 0; p < pixels; ++p) {
+        Rgb v = forward_.pixel(p) * fwd + direct_.pixel(p) * dir;
+        f.rgb[3 * p] = static_cast<float>(v.r);
+        f.rgb[3 * p + 1] = static_cast<float>(v.g);
+        f.rgb[3 * p + 2] = static_cast<float>(v.b);
+        f.luminance[p] = static_cast<float>(v.luminance());
+    }
+    return f;
+}
+
+std::vector<float> Session::luminance_error() const {
+    std::lock_guard<std::mutex> lock(results_mutex_);
+    std::vector<float> err(receivers_.pixel_count());
+    for (std::size_t p = 0; p < err.size(); ++p) {
+        double a =
+            estimate(forward_.pixel(p).luminance(), forward_.pixel_sq[p], double(rays_)).error;
+        double b =
+            estimate(direct_.pixel(p).luminance(), direct_.pixel_sq[p], direct_samples_).error;
+        err[p] = static_cast<float>(std::sqrt(a * a + b * b));
+    }
+    return err;
+}
+
+std::vector<double> Session::illuminance() const {
+    std::lock_guard<std::mutex> lock(results_mutex_);
+    std::vector<double> e(sensor_count());
+    for (std::size_t s = 0; s < e.size(); ++s)
+        e[s] = estimate(forward_.sensor_sum[s], forward_.sensor_sq[s], double(rays_)).mean +
+               estimate(direct_.sensor_sum[s], direct_.sensor_sq[s], direct_samples_).mean;
+    return e;
+}
+
+std::vector<double> Session::illuminance_error() const {
+    std::lock_guard<std::mutex> lock(results_mutex_);
+    std::vector<double> e(sensor_count());
+    for (std::size_t s = 0; s < e.size(); ++s) {
+        double a = estimate(forward_.sensor_sum[s], forward_.sensor_sq[s], double(rays_)).error;
+        double b = estimate(direct_.sensor_sum[s], direct_.sensor_sq[s], direct_samples_).error;
+        e[s] = std::sqrt(a * a + b * b);
+    }
+    return e;
+}
+
+SessionStats Session::stats() const {
+    std::lock_guard<std::mutex> lock(results_mutex_);
+    SessionStats s;
+    s.passes = passes_;
+    s.rays_emitted = rays_;
+    s.seconds = seconds_;
+    s.rays_per_second = seconds_ > 0 ? rays_ / seconds_ : 0.0;
+    uint64_t useful = forward_.useful;
+    s.useful_fraction = rays_ ? static_cast<double>(useful) / rays_ : 0.0;
+    s.threads = static_cast<int>(chunk_tallies_.size());
+    s.emission = strategy_->name();
+    s.useful_fraction_per_pass = useful_per_pass_;
+    s.warnings = warnings_;
+    for (const auto& w : strategy_->warnings()) s.warnings.push_back(w);
+    return s;
+}
+
+}  // namespace fenestra

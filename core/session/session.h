@@ -1,0 +1,98 @@
+#pragma once
+// A progressive render: passes of forward rays on all cores, plus the light gathered from the
+// receiving side, accumulated into the film and the sensors. Results can be read while a
+// pass runs in another thread.
+#include <tbb/task_arena.h>
+
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "emission/emission_strategy.h"
+#include "emission/light_sources.h"
+#include "film/tally.h"
+#include "io/image_output.h"
+#include "scene/scene.h"
+#include "transport/direct_light.h"
+#include "transport/light_tracer.h"
+#include "transport/receivers.h"
+
+namespace fenestra {
+
+struct SessionOptions {
+    std::string emission = "uniform";
+    std::optional<double> defensive;
+    uint64_t seed = 0;
+    int threads = 0;  // 0: all cores
+    uint64_t rays_per_pass = 1 << 16;
+    int sky_samples = 1024;  // sky directions per sensor per direct pass
+    int direct_passes = 64;  // passes that also gather direct light, then it is done
+};
+
+struct SessionStats {
+    int passes = 0;
+    uint64_t rays_emitted = 0;
+    double seconds = 0, rays_per_second = 0, useful_fraction = 0;
+    int threads = 0;
+    std::string emission;
+    std::vector<double> useful_fraction_per_pass;
+    std::vector<std::string> warnings;
+};
+
+class Session {
+  public:
+    Session(const SceneDesc& scene, std::optional<Camera> camera, std::optional<Sensors> sensors,
+            SessionOptions options);
+    ~Session();
+
+    // Blocking. Runs until `passes` more passes are done or `seconds` have passed (either may
+    // be unset, < 0; with neither, one pass), or until cancel(). A pass interrupted by cancel
+    // or by the time limit is discarded. Returns false when cancelled.
+    bool run(int passes, double seconds);
+    // Thread-safe; run() returns within a fraction of a second.
+    void cancel() { cancel_requested_ = true; }
+
+    int width() const { return receivers_.camera ? receivers_.camera->width : 0; }
+    int height() const { return receivers_.camera ? receivers_.camera->height : 0; }
+    std::size_t sensor_count() const { return receivers_.sensors.size(); }
+    FrameImage frame() const;                    // absolute cd/m²
+    std::vector<float> luminance_error() const;  // standard error of Y per pixel
+    std::vector<double> illuminance() const;     // lux per sensor
+    std::vector<double> illuminance_error() const;
+    SessionStats stats() const;
+
+  private:
+    bool run_pass(const std::function<bool()>& stop);
+
+    SceneDesc desc_;
+    SessionOptions options_;
+    Scene scene_;
+    Receivers receivers_;
+    LightSources sources_;
+    std::unique_ptr<EmissionStrategy> strategy_;
+    LightTracer tracer_;
+    DirectLight direct_light_;
+    tbb::task_arena arena_;
+
+    // Per-chunk staging for the pass under way; a chunk is a fixed share of the rays with its
+    // own random stream, so results depend on the seed and thread count only.
+    std::vector<Tally> chunk_tallies_;
+    std::vector<RayScratch> chunk_scratch_;
+    Tally direct_stage_;
+
+    mutable std::mutex results_mutex_;
+    Tally forward_, direct_;  // forward rays; direct light (one sample per pass)
+    uint64_t rays_ = 0;
+    int direct_samples_ = 0;
+    int passes_ = 0;
+    double seconds_ = 0;
+    std::vector<double> useful_per_pass_;
+    std::vector<std::string> warnings_;
+    std::atomic<bool> cancel_requested_{false};
+};
+
+}  // namespace fenestra

@@ -1,0 +1,151 @@
+#include "sky/sky.h"
+
+#include <algorithm>
+#include <sstream>
+#include <stdexcept>
+
+namespace fenestra {
+namespace {
+
+constexpr double kTwoPi = 2 * kPi;
+
+double wrap_azimuth(double phi) {
+    phi = std::fmod(phi, kTwoPi);
+    return phi < 0 ? phi + kTwoPi : phi;
+}
+
+// Index of the interval [nodes[i], nodes[i+1]) containing x, for ascending nodes.
+int interval(const std::vector<double>& nodes, double x) {
+    auto it = std::upper_bound(nodes.begin(), nodes.end(), x);
+    return std::clamp(static_cast<int>(it - nodes.begin()) - 1, 0,
+                      static_cast<int>(nodes.size()) - 2);
+}
+
+}  // namespace
+
+Sky Sky::table(std::vector<double> theta_deg, std::vector<double> phi_deg,
+               std::vector<double> luminance, std::string description) {
+    if (theta_deg.size() < 2)
+        throw std::invalid_argument("sky table needs at least 2 theta values");
+    if (phi_deg.empty()) throw std::invalid_argument("sky table needs at least 1 phi value");
+    if (luminance.size() != theta_deg.size() * phi_deg.size()) {
+        std::ostringstream s;
+        s << "sky table luminance has " << luminance.size() << " values, expected len(theta) x "
+          << "len(phi) = " << theta_deg.size() << " x " << phi_deg.size();
+        throw std::invalid_argument(s.str());
+    }
+    if (theta_deg.front() != 0.0 || theta_deg.back() != 90.0)
+        throw std::invalid_argument("sky table theta (zenith angle) must run from 0 to 90 degrees");
+    for (std::size_t i = 1; i < theta_deg.size(); ++i)
+        if (!(theta_deg[i] > theta_deg[i - 1]))
+            throw std::invalid_argument("sky table theta must be strictly ascending");
+    if (phi_deg.front() != 0.0)
+        throw std::invalid_argument("sky table phi must start at 0 degrees");
+    for (std::size_t j = 1; j < phi_deg.size(); ++j)
+        if (!(phi_deg[j] > phi_deg[j - 1]))
+            throw std::invalid_argument("sky table phi must be strictly ascending");
+    for (double v : luminance)
+        if (!std::isfinite(v) || v < 0)
+            throw std::invalid_argument(
+                "sky table luminance must be finite and non-negative, got " + std::to_string(v));
+    if (phi_deg.size() > 1 && phi_deg.back() == 360.0) {
+        // A closing 360 column must repeat the first; it is then dropped (the grid wraps).
+        std::size_t n = phi_deg.size();
+        std::vector<double> trimmed;
+        for (std::size_t i = 0; i < theta_deg.size(); ++i) {
+            if (luminance[i * n] != luminance[i * n + n - 1])
+                throw std::invalid_argument("sky table column at phi=360 must equal phi=0");
+            trimmed.insert(trimmed.end(), luminance.begin() + i * n,
+                           luminance.begin() + i * n + n - 1);
+        }
+        phi_deg.pop_back();
+        luminance = std::move(trimmed);
+    }
+    if (phi_deg.back() >= 360.0) throw std::invalid_argument("sky table phi must be below 360");
+    return Sky(std::move(theta_deg), std::move(phi_deg), std::move(luminance),
+               std::move(description));
+}
+
+Sky Sky::uniform(double luminance) {
+    if (!std::isfinite(luminance) || luminance < 0)
+        throw std::invalid_argument("uniform sky luminance must be finite and non-negative");
+    std::ostringstream s;
+    s << "uniform " << luminance << " cd/m2";
+    return Sky({0.0, 90.0}, {0.0}, {luminance, luminance}, s.str());
+}
+
+Sky::Sky(std::vector<double> theta_deg, std::vector<double> phi_deg, std::vector<double> values,
+         std::string description)
+    : theta_deg_(std::move(theta_deg)),
+      phi_deg_(std::move(phi_deg)),
+      values_(std::move(values)),
+      description_(std::move(description)) {
+    for (double t : theta_deg_) theta_.push_back(radians(t));
+    for (double p : phi_deg_) phi_.push_back(radians(p));
+    cell_flux_.resize(cell_count());
+    total_ = 0;
+    for (int c = 0; c < cell_count(); ++c) {
+        cell_flux_[c] = integrate_cell(c, [](Vec3) { return 1.0; });
+        total_ += cell_flux_[c];
+    }
+}
+
+void Sky::scale(double factor) {
+    for (double& v : values_) v *= factor;
+    for (double& f : cell_flux_) f *= factor;
+    total_ *= factor;
+}
+
+double Sky::phi_end(int j) const {
+    return j + 1 < static_cast<int>(phi_.size()) ? phi_[j + 1] : kTwoPi;
+}
+
+double Sky::bilinear(double theta, double phi) const {
+    int i = interval(theta_, theta);
+    double ft = std::clamp((theta - theta_[i]) / (theta_[i + 1] - theta_[i]), 0.0, 1.0);
+    int j = std::clamp(
+        static_cast<int>(std::upper_bound(phi_.begin(), phi_.end(), phi) - phi_.begin()) - 1, 0,
+        phi_cells() - 1);
+    double fp = std::clamp((phi - phi_[j]) / (phi_end(j) - phi_[j]), 0.0, 1.0);
+    double a = node(i, j) * (1 - fp) + node(i, j + 1) * fp;
+    double b = node(i + 1, j) * (1 - fp) + node(i + 1, j + 1) * fp;
+    return a * (1 - ft) + b * ft;
+}
+
+double Sky::luminance(Vec3 v) const {
+    if (v.z <= 0) return 0.0;
+    return bilinear(std::acos(std::min(1.0, v.z)), wrap_azimuth(std::atan2(v.x, v.y)));
+}
+
+double Sky::illuminance(Vec3 n) const {
+    double e = 0;
+    for (int c = 0; c < cell_count(); ++c)
+        e += integrate_cell(c, [n](Vec3 v) { return std::max(0.0, dot(v, n)); });
+    return e;
+}
+
+int Sky::cell_of(Vec3 v) const {
+    if (v.z <= 0) return -1;
+    int i = interval(theta_, std::acos(std::min(1.0, v.z)));
+    double phi = wrap_azimuth(std::atan2(v.x, v.y));
+    int j = std::clamp(
+        static_cast<int>(std::upper_bound(phi_.begin(), phi_.end(), phi) - phi_.begin()) - 1, 0,
+        phi_cells() - 1);
+    return i * phi_cells() + j;
+}
+
+double Sky::cell_solid_angle(int cell) const {
+    int i = cell / phi_cells(), j = cell % phi_cells();
+    return (std::cos(theta_[i]) - std::cos(theta_[i + 1])) * (phi_end(j) - phi_[j]);
+}
+
+Vec3 Sky::sample_in_cell(int cell, double u1, double u2) const {
+    int i = cell / phi_cells(), j = cell % phi_cells();
+    double c0 = std::cos(theta_[i]), c1 = std::cos(theta_[i + 1]);
+    double ct = c0 + (c1 - c0) * u1;
+    double st = std::sqrt(std::max(0.0, 1 - ct * ct));
+    double p = phi_[j] + (phi_end(j) - phi_[j]) * u2;
+    return {st * std::sin(p), st * std::cos(p), ct};
+}
+
+}  // namespace fenestra

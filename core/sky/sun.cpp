@@ -1,0 +1,32 @@
+#include "sky/sun.h"
+
+#include <stdexcept>
+#include <string>
+
+namespace fenestra {
+
+Sun::Sun(double elevation, double azimuth, double illuminance, double diameter)
+    : elevation_deg(elevation),
+      azimuth_deg(azimuth),
+      normal_illuminance(illuminance),
+      angular_diameter_deg(diameter) {
+    if (!std::isfinite(elevation) || elevation <= 0 || elevation > 90)
+        throw std::invalid_argument(
+            "sun is below the horizon: elevation must be in (0, 90] "
+            "degrees, got " +
+            std::to_string(elevation));
+    if (!std::isfinite(azimuth)) throw std::invalid_argument("sun azimuth must be finite");
+    if (!std::isfinite(illuminance) || illuminance < 0)
+        throw std::invalid_argument("sun normal illuminance must be finite and >= 0");
+    if (!std::isfinite(diameter) || diameter <= 0 || diameter >= 90)
+        throw std::invalid_argument("sun angular diameter must be in (0, 90) degrees");
+}
+
+Vec3 Sun::sample(double u1, double u2) const {
+    double ct = 1 - u1 * (1 - cos_half_angle());
+    double st = std::sqrt(std::max(0.0, 1 - ct * ct));
+    double p = 2 * kPi * u2;
+    return Frame(direction()).to_world({st * std::cos(p), st * std::sin(p), ct});
+}
+
+}  // namespace fenestra

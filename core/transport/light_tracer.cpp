@@ -1,0 +1,97 @@
+#include "transport/light_tracer.h"
+
+#include "math/frame.h"
+#include "math/sampling.h"
+#include "scene/glass.h"
+
+namespace fenestra {
+namespace {
+
+// A path this long has carried nothing measurable for hundreds of bounces; it only guards
+// against a scene of perfect reflectors.
+constexpr int kMaxVertices = 1024;
+
+Vec3 reflect(Vec3 d, Vec3 n) {
+    return d - n * (2 * dot(d, n));
+}
+
+}  // namespace
+
+LightTracer::LightTracer(const Scene& scene, const Receivers& receivers)
+    : scene_(scene), receivers_(receivers) {
+    if (receivers_.camera) pixel_area_ = receivers_.camera->pixel_area();
+}
+
+void LightTracer::connect_to_camera(Vec3 x, Vec3 side, Rgb factor, RayScratch& out) const {
+    if (!receivers_.camera) return;
+    const Camera& cam = *receivers_.camera;
+    Vec3 to_cam = cam.position - x;
+    double dist2 = dot(to_cam, to_cam);
+    double dist = std::sqrt(dist2);
+    Vec3 d = to_cam / dist;
+    double cos_x = dot(side, d);
+    if (cos_x <= 0) return;
+    Camera::Projection proj = cam.project(-d);
+    if (!proj.visible) return;
+    double t = scene_.transmittance(x, d, dist);
+    if (t == 0) return;
+    // Pixel value = mean radiance over the pixel's area on the image plane at unit distance.
+    double c = proj.cos_axis;
+    out.add_pixel(proj.pixel, factor * (t * cos_x / dist2 / (pixel_area_ * c * c * c)));
+}
+
+void LightTracer::connect_to_sensors(Vec3 x, Vec3 side, Rgb factor, RayScratch& out) const {
+    const Sensors& sensors = receivers_.sensors;
+    const double y = factor.luminance();
+    for (std::size_t s = 0; s < sensors.size(); ++s) {
+        Vec3 to_s = sensors.points[s] - x;
+        double dist2 = dot(to_s, to_s);
+        double dist = std::sqrt(dist2);
+        Vec3 d = to_s / dist;
+        double cos_x = dot(side, d), cos_s = -dot(sensors.normals[s], d);
+        if (cos_x <= 0 || cos_s <= 0) continue;
+        double t = scene_.transmittance(x, d, dist);
+        if (t > 0) out.add_sensor(static_cast<int>(s), y * t * cos_x * cos_s / dist2);
+    }
+}
+
+void LightTracer::trace(const EmittedRay& ray, Rng& rng, RayScratch& out) const {
+    Rgb flux = ray.flux;
+    Vec3 origin = ray.origin, dir = ray.direction;
+    if (ray.source == Source::Surface) {
+        // Direct light of an emitting surface at the sensors; the camera sees it directly.
+        Vec3 n = scene_.normal(ray.triangle);
+        Vec3 side = dot(n, dir) > 0 ? n : -n;
+        connect_to_sensors(origin, side, flux / (2 * kPi), out);
+    }
+    double tnear = 0;
+    for (int vertex = 0; vertex < kMaxVertices; ++vertex) {
+        Hit hit = scene_.intersect(origin, dir, tnear, std::numeric_limits<double>::infinity());
+        if (!hit.found) return;
+        const Material& m = scene_.material(hit.triangle);
+        if (m.kind == Material::Kind::Glass) {
+            // Specular: reflect or pass straight through, chosen in proportion, absorbing the rest.
+            GlassResponse g = thin_glass(dot(dir, hit.normal), m.ior, m.transmissivity);
+            double kept = g.reflectance + g.transmittance;
+            if (rng.uniform() * kept < g.reflectance) dir = reflect(dir, hit.normal);
+            flux *= kept;
+            origin = hit.point;
+            tnear = scene_.epsilon();
+            continue;
+        }
+        if (!m.scatters_diffusely()) return;
+        Vec3 side = dot(dir, hit.normal) < 0 ? hit.normal : -hit.normal;
+        Vec3 x = hit.point + side * scene_.epsilon();
+        Rgb reflected = flux * m.reflectance;
+        connect_to_camera(x, side, reflected / kPi, out);
+        connect_to_sensors(x, side, reflected / kPi, out);
+        double survive = std::min(1.0, m.reflectance.max());
+        if (rng.uniform() >= survive) return;
+        flux = reflected / survive;
+        dir = Frame(side).to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform()));
+        origin = x;
+        tnear = 0;
+    }
+}
+
+}  // namespace fenestra

@@ -1,0 +1,29 @@
+#pragma once
+// Forward (light) tracing: follows one emitted ray through the scene with random scattering
+// and Russian roulette, and connects every diffuse vertex to the camera and to every sensor.
+#include "emission/emitted_ray.h"
+#include "film/tally.h"
+#include "math/rng.h"
+#include "scene/scene.h"
+#include "transport/receivers.h"
+
+namespace fenestra {
+
+class LightTracer {
+  public:
+    LightTracer(const Scene& scene, const Receivers& receivers);
+    void trace(const EmittedRay& ray, Rng& rng, RayScratch& out) const;
+
+  private:
+    // Light leaving point x (on the side of unit normal `side`) toward each receiver, with
+    // `radiance_factor` the outgoing radiance per unit flux (the BRDF ρ/π, or 1/2π for a
+    // two-sided Lambertian emitter) times the flux.
+    void connect_to_camera(Vec3 x, Vec3 side, Rgb radiance_factor, RayScratch& out) const;
+    void connect_to_sensors(Vec3 x, Vec3 side, Rgb radiance_factor, RayScratch& out) const;
+
+    const Scene& scene_;
+    const Receivers& receivers_;
+    double pixel_area_ = 0;
+};
+
+}  // namespace fenestra

@@ -1,0 +1,100 @@
+"""Command line: ``python3 -m fenestra render SCENE [options]``."""
+from __future__ import annotations
+
+import argparse
+import csv
+import pathlib
+import sys
+import time
+
+import numpy as np
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="python3 -m fenestra", description=__doc__)
+    sub = p.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("render", help="render a scene file to images, sensor values and a log")
+    r.add_argument("scene", help="a *.fenestra.json scene file")
+    r.add_argument("--emission", default="uniform",
+                   choices=["uniform", "portal", "adaptive", "portal+adaptive"])
+    r.add_argument("--defensive", type=float, default=None,
+                   help="fraction of rays emitted by `uniform` (default: the strategy's)")
+    r.add_argument("--seconds", type=float, default=None, help="time budget")
+    r.add_argument("--passes", type=int, default=None, help="pass budget")
+    r.add_argument("--seed", type=int, default=0)
+    r.add_argument("--threads", type=int, default=0, help="0: all cores")
+    r.add_argument("--rays-per-pass", type=int, default=1 << 16)
+    r.add_argument("--exposure", type=float, default=0.0,
+                   help="PNG exposure multiplier (0: automatic)")
+    r.add_argument("--out", default="out", help="output directory")
+    return p
+
+
+def _region_stats(session, region) -> tuple[float, float]:
+    lum, err = session.luminance(), session.luminance_error()
+    if lum.size == 0:
+        return float("nan"), float("nan")
+    if region is not None:
+        x0, y0, x1, y1 = region
+        lum, err = lum[y0:y1, x0:x1], err[y0:y1, x0:x1]
+    # Error of the region mean, treating pixels as independent.
+    return float(lum.mean()), float(np.sqrt((err.astype(np.float64) ** 2).sum()) / err.size)
+
+
+def render(args: argparse.Namespace) -> int:
+    import fenestra as fx
+
+    scene = fx.load_scene(args.scene)
+    out = pathlib.Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    session = fx.Session(scene, emission=args.emission, defensive=args.defensive, seed=args.seed,
+                         threads=args.threads, rays_per_pass=args.rays_per_pass)
+    passes = args.passes if args.passes is not None else (None if args.seconds else 16)
+    start = time.monotonic()
+    log = []
+    done = 0
+    while passes is None or done < passes:
+        remaining = None if args.seconds is None else args.seconds - (time.monotonic() - start)
+        if remaining is not None and remaining <= 0:
+            break
+        if not session.run(passes=1, seconds=remaining) or session.stats()["passes"] == done:
+            break
+        done = session.stats()["passes"]
+        mean, err = _region_stats(session, scene.region)
+        st = session.stats()
+        log.append((done, st["seconds"], st["rays_emitted"], mean, err, st["useful_fraction"]))
+
+    stem = pathlib.Path(args.scene).name.split(".")[0]
+    if session.width:
+        session.save(str(out / f"{stem}.exr"))
+        session.save(str(out / f"{stem}.png"), exposure=args.exposure)
+        session.save_false_colour(str(out / f"{stem}_false_colour.png"))
+    with open(out / f"{stem}_sensors.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["sensor", "x", "y", "z", "nx", "ny", "nz", "illuminance_lux", "error_lux"])
+        if scene.sensors is not None:
+            e, de = session.illuminance(), session.illuminance_error()
+            for i, (p, n) in enumerate(zip(scene.sensors.points, scene.sensors.normals)):
+                w.writerow([i, *p, *n, e[i], de[i]])
+    with open(out / f"{stem}_convergence.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["pass", "seconds", "rays_emitted", "mean_luminance_cdm2",
+                    "mean_error_cdm2", "useful_fraction"])
+        w.writerows(log)
+    st = session.stats()
+    for warning in st["warnings"]:
+        print(f"warning: {warning}", file=sys.stderr)
+    mean, err = _region_stats(session, scene.region)
+    print(f"{st['passes']} passes, {st['rays_emitted']} rays, {st['seconds']:.1f} s, "
+          f"{st['rays_per_second']:.3g} rays/s, useful fraction {st['useful_fraction']:.3g}; "
+          f"mean luminance {mean:.4g} ± {err:.2g} cd/m² -> {out}/")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        return render(args)
+    except (ValueError, RuntimeError, OSError) as error:
+        print(f"fenestra: error: {error}", file=sys.stderr)
+        return 2

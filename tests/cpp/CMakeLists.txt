@@ -1,0 +1,6 @@
+find_package(GTest REQUIRED)
+file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+add_executable(fenestra_tests ${test_sources})
+target_link_libraries(fenestra_tests PRIVATE fenestra_core PkgConfig::OIIO nlohmann_json::nlohmann_json GTest::gtest_main)
+include(GoogleTest)
+gtest_discover_tests(fenestra_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
