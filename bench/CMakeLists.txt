@@ -1,1 +1,2 @@
-
+add_executable(bench_ray_throughput ray_throughput.cpp)
+target_link_libraries(bench_ray_throughput PRIVATE fenestra_core)

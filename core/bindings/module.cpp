@@ -187,15 +187,15 @@ PYBIND11_MODULE(_core, m) {
     py::class_<Sun>(m, "Sun")
         .def(py::init<double, double, double, double>(), py::arg("elevation"), py::arg("azimuth"),
              py::arg("normal_illuminance"), py::arg("angular_diameter") = 0.53)
-        .def_readonly("elevation", &Sun::elevation_deg)
-        .def_readonly("azimuth", &Sun::azimuth_deg)
-        .def_readonly("normal_illuminance", &Sun::normal_illuminance)
-        .def_readonly("angular_diameter", &Sun::angular_diameter_deg)
+        .def_property_readonly("elevation", &Sun::elevation_deg)
+        .def_property_readonly("azimuth", &Sun::azimuth_deg)
+        .def_property_readonly("normal_illuminance", &Sun::normal_illuminance)
+        .def_property_readonly("angular_diameter", &Sun::angular_diameter_deg)
         .def_property_readonly("direction", [](const Sun& s) { return from_vec3(s.direction()); })
         .def("__repr__", [](const Sun& s) {
-            return "Sun(elevation=" + std::to_string(s.elevation_deg) +
-                   ", azimuth=" + std::to_string(s.azimuth_deg) +
-                   ", normal_illuminance=" + std::to_string(s.normal_illuminance) + ")";
+            return "Sun(elevation=" + std::to_string(s.elevation_deg()) +
+                   ", azimuth=" + std::to_string(s.azimuth_deg()) +
+                   ", normal_illuminance=" + std::to_string(s.normal_illuminance()) + ")";
         });
 
     py::class_<Camera>(m, "Camera")

@@ -12,7 +12,7 @@ LightSources::LightSources(const Scene& scene, const std::optional<Sky>& sky,
         sky_cells_ = Distribution1D(sky_->cell_flux());
         sky_flux_ = sky_->total_radiance_integral() * disk_area();
     }
-    if (sun_) sun_flux_ = sun_->normal_illuminance * disk_area();
+    if (sun_) sun_flux_ = sun_->normal_illuminance() * disk_area();
     std::vector<double> weights;
     for (uint32_t t : scene.emitter_triangles())
         weights.push_back(2 * kPi * scene.area(t) * scene.material(t).luminance.luminance());

@@ -7,24 +7,28 @@ UniformEmission::UniformEmission(const LightSources& sources)
       source_choice_({sources.sky_flux(), sources.sun_flux(), sources.surface_flux()}) {}
 
 EmittedRay UniformEmission::sample(Rng& rng) const {
-    EmittedRay ray;
     const auto source = static_cast<Source>(source_choice_.sample(rng.uniform()));
     if (source == Source::Surface) return sources_.sample_surface(rng, source_choice_.pmf(2));
+    EmittedRay ray;
+    ray.source = source;
     Vec3 v;
+    double radiance_over_pdf;  // per unit projected area of the disk
     if (source == Source::Sky) {
         const Sky& sky = *sources_.sky();
         int cell = static_cast<int>(sources_.sky_cells().sample(rng.uniform()));
-        v = sky.sample_in_cell(cell, rng.uniform(), rng.uniform());
+        Sky::Direction d = sky.sample_in_cell(cell, rng.uniform(), rng.uniform());
+        v = d.v;
         ray.cell = static_cast<uint32_t>(cell);
+        radiance_over_pdf = d.luminance * sky.cell_solid_angle(cell) /
+                            (source_choice_.pmf(0) * sources_.sky_cells().pmf(cell));
     } else {
-        v = sources_.sun()->sample(rng.uniform(), rng.uniform());
+        const Sun& sun = *sources_.sun();
+        v = sun.sample(rng.uniform(), rng.uniform());
+        radiance_over_pdf = sun.normal_illuminance() / source_choice_.pmf(1);
     }
-    ray.source = source;
     ray.direction = -v;
     ray.origin = sources_.disk_point(v, rng.uniform(), rng.uniform());
-    double p = density(ray);
-    double g = source == Source::Sky ? sources_.sky()->luminance(v) : sources_.sun()->luminance();
-    ray.flux = Rgb(p > 0 ? g / p : 0.0);
+    ray.flux = Rgb(radiance_over_pdf * sources_.disk_area());
     return ray;
 }
 

@@ -365,10 +365,10 @@ void save_scene(const SceneDesc& scene, const std::string& path) {
     }
     Json sun = nullptr;
     if (scene.sun)
-        sun = {{"elevation_deg", scene.sun->elevation_deg},
-               {"azimuth_deg", scene.sun->azimuth_deg},
-               {"normal_illuminance", scene.sun->normal_illuminance},
-               {"angular_diameter_deg", scene.sun->angular_diameter_deg}};
+        sun = {{"elevation_deg", scene.sun->elevation_deg()},
+               {"azimuth_deg", scene.sun->azimuth_deg()},
+               {"normal_illuminance", scene.sun->normal_illuminance()},
+               {"angular_diameter_deg", scene.sun->angular_diameter_deg()}};
     Json camera = nullptr;
     if (scene.camera) {
         const Camera& c = *scene.camera;

@@ -14,13 +14,20 @@ Distribution1D::Distribution1D(const std::vector<double>& weights)
         cdf_[i + 1] /= total_;
     }
     cdf_.back() = 1.0;
+    guide_.resize(pmf_.size());
+    std::size_t i = 0;
+    for (std::size_t k = 0; k < guide_.size(); ++k) {
+        const double u = static_cast<double>(k) / guide_.size();
+        while (i + 1 < pmf_.size() && cdf_[i + 1] <= u) ++i;
+        guide_[k] = static_cast<uint32_t>(i);
+    }
 }
 
 std::size_t Distribution1D::sample(double u, double* remapped) const {
-    auto it = std::upper_bound(cdf_.begin(), cdf_.end(), u);
     std::size_t i =
-        std::min<std::size_t>(std::max<std::ptrdiff_t>(it - cdf_.begin() - 1, 0), pmf_.size() - 1);
-    // upper_bound skips empty bins inside the table; only trailing ones can be reached.
+        guide_[std::min(static_cast<std::size_t>(u * guide_.size()), guide_.size() - 1)];
+    while (i + 1 < pmf_.size() && cdf_[i + 1] <= u) ++i;
+    // Empty bins are skipped above; only trailing ones can still be reached at u near 1.
     while (pmf_[i] == 0 && i > 0) --i;
     if (remapped) *remapped = std::clamp((u - cdf_[i]) / pmf_[i], 0.0, 0x1.fffffffffffffp-1);
     return i;

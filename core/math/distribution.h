@@ -1,6 +1,7 @@
 #pragma once
 // Discrete distribution by inverse CDF, the building block of every tabulated density.
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 namespace fenestra {
@@ -20,6 +21,9 @@ class Distribution1D {
 
   private:
     std::vector<double> pmf_, cdf_;
+    // guide_[k]: the bin holding u = k / guide_.size(); sampling starts there, so inverse-CDF
+    // lookup takes a step or two instead of a binary search through a large table.
+    std::vector<uint32_t> guide_;
     double total_ = 0;
 };
 

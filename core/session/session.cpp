@@ -229,6 +229,11 @@ std::vector<double> Session::illuminance_error() const {
     return e;
 }
 
+void Session::record_rays(std::vector<std::vector<RayRecord>>* log) {
+    if (log) log->resize(chunk_tallies_.size());
+    scene_.set_ray_log(log);
+}
+
 SessionStats Session::stats() const {
     std::lock_guard<std::mutex> lock(results_mutex_);
     SessionStats s;

@@ -65,6 +65,9 @@ class Session {
     std::vector<double> illuminance_error() const;
     SessionStats stats() const;
 
+    // Benchmarks only: records every ray the passes trace, one vector per thread slot.
+    void record_rays(std::vector<std::vector<RayRecord>>* log);
+
   private:
     bool run_pass(const std::function<bool()>& stop);
 

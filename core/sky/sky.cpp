@@ -80,8 +80,19 @@ Sky::Sky(std::vector<double> theta_deg, std::vector<double> phi_deg, std::vector
       phi_deg_(std::move(phi_deg)),
       values_(std::move(values)),
       description_(std::move(description)) {
-    for (double t : theta_deg_) theta_.push_back(radians(t));
+    for (double t : theta_deg_) {
+        theta_.push_back(radians(t));
+        cos_theta_.push_back(std::cos(theta_.back()));
+    }
     for (double p : phi_deg_) phi_.push_back(radians(p));
+    auto even_step = [](const std::vector<double>& nodes, double end) {
+        const double step = (end - nodes.front()) / (nodes.size() - (end == nodes.back() ? 1 : 0));
+        for (std::size_t i = 0; i < nodes.size(); ++i)
+            if (std::abs(nodes[i] - (nodes.front() + i * step)) > 1e-12) return 0.0;
+        return step;
+    };
+    theta_step_ = even_step(theta_, theta_.back());
+    phi_step_ = even_step(phi_, kTwoPi);
     cell_flux_.resize(cell_count());
     total_ = 0;
     for (int c = 0; c < cell_count(); ++c) {
@@ -100,16 +111,29 @@ double Sky::phi_end(int j) const {
     return j + 1 < static_cast<int>(phi_.size()) ? phi_[j + 1] : kTwoPi;
 }
 
-double Sky::bilinear(double theta, double phi) const {
-    int i = interval(theta_, theta);
-    double ft = std::clamp((theta - theta_[i]) / (theta_[i + 1] - theta_[i]), 0.0, 1.0);
-    int j = std::clamp(
+int Sky::theta_index(double theta) const {
+    if (theta_step_ > 0)
+        return std::clamp(static_cast<int>(theta / theta_step_), 0, theta_cells() - 1);
+    return interval(theta_, theta);
+}
+
+int Sky::phi_index(double phi) const {
+    if (phi_step_ > 0) return std::clamp(static_cast<int>(phi / phi_step_), 0, phi_cells() - 1);
+    return std::clamp(
         static_cast<int>(std::upper_bound(phi_.begin(), phi_.end(), phi) - phi_.begin()) - 1, 0,
         phi_cells() - 1);
+}
+
+double Sky::bilinear_in_cell(int i, int j, double theta, double phi) const {
+    double ft = std::clamp((theta - theta_[i]) / (theta_[i + 1] - theta_[i]), 0.0, 1.0);
     double fp = std::clamp((phi - phi_[j]) / (phi_end(j) - phi_[j]), 0.0, 1.0);
     double a = node(i, j) * (1 - fp) + node(i, j + 1) * fp;
     double b = node(i + 1, j) * (1 - fp) + node(i + 1, j + 1) * fp;
     return a * (1 - ft) + b * ft;
+}
+
+double Sky::bilinear(double theta, double phi) const {
+    return bilinear_in_cell(theta_index(theta), phi_index(phi), theta, phi);
 }
 
 double Sky::luminance(Vec3 v) const {
@@ -126,26 +150,22 @@ double Sky::illuminance(Vec3 n) const {
 
 int Sky::cell_of(Vec3 v) const {
     if (v.z <= 0) return -1;
-    int i = interval(theta_, std::acos(std::min(1.0, v.z)));
-    double phi = wrap_azimuth(std::atan2(v.x, v.y));
-    int j = std::clamp(
-        static_cast<int>(std::upper_bound(phi_.begin(), phi_.end(), phi) - phi_.begin()) - 1, 0,
-        phi_cells() - 1);
-    return i * phi_cells() + j;
+    return theta_index(std::acos(std::min(1.0, v.z))) * phi_cells() +
+           phi_index(wrap_azimuth(std::atan2(v.x, v.y)));
 }
 
 double Sky::cell_solid_angle(int cell) const {
     int i = cell / phi_cells(), j = cell % phi_cells();
-    return (std::cos(theta_[i]) - std::cos(theta_[i + 1])) * (phi_end(j) - phi_[j]);
+    return (cos_theta_[i] - cos_theta_[i + 1]) * (phi_end(j) - phi_[j]);
 }
 
-Vec3 Sky::sample_in_cell(int cell, double u1, double u2) const {
+Sky::Direction Sky::sample_in_cell(int cell, double u1, double u2) const {
     int i = cell / phi_cells(), j = cell % phi_cells();
-    double c0 = std::cos(theta_[i]), c1 = std::cos(theta_[i + 1]);
+    double c0 = cos_theta_[i], c1 = cos_theta_[i + 1];
     double ct = c0 + (c1 - c0) * u1;
     double st = std::sqrt(std::max(0.0, 1 - ct * ct));
     double p = phi_[j] + (phi_end(j) - phi_[j]) * u2;
-    return {st * std::sin(p), st * std::cos(p), ct};
+    return {{st * std::sin(p), st * std::cos(p), ct}, bilinear_in_cell(i, j, std::acos(ct), p)};
 }
 
 }  // namespace fenestra

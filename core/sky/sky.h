@@ -34,8 +34,13 @@ class Sky {
     int cell_count() const { return theta_cells() * phi_cells(); }
     int cell_of(Vec3 v) const;  // -1 below the horizon
     double cell_solid_angle(int cell) const;
-    // Direction uniform in solid angle inside a cell, from two uniform numbers.
-    Vec3 sample_in_cell(int cell, double u1, double u2) const;
+    // Direction uniform in solid angle inside a cell, from two uniform numbers, with the
+    // luminance there (found without searching the grid again).
+    struct Direction {
+        Vec3 v;
+        double luminance;
+    };
+    Direction sample_in_cell(int cell, double u1, double u2) const;
     // Integral over a cell of luminance times a weight w(v) (Gauss-Legendre), for tables of
     // cell fluxes such as L, L cos, or the flux vectors of portal sampling.
     template <class Weight>
@@ -55,10 +60,16 @@ class Sky {
     double node(int i, int j) const { return values_[i * phi_.size() + (j % phi_.size())]; }
     double phi_end(int j) const;
     double bilinear(double theta, double phi) const;
+    double bilinear_in_cell(int i, int j, double theta, double phi) const;
+    int theta_index(double theta) const;
+    int phi_index(double phi) const;
     void scale(double factor);
 
     std::vector<double> theta_deg_, phi_deg_, values_;
-    std::vector<double> theta_, phi_;  // radians
+    std::vector<double> theta_, phi_, cos_theta_;  // radians
+    // Grid steps when the nodes are evenly spaced (as CIE tables are), else 0: then a cell is
+    // found by division instead of a search.
+    double theta_step_ = 0, phi_step_ = 0;
     std::vector<double> cell_flux_;
     double total_ = 0;
     std::string description_;

@@ -6,10 +6,12 @@
 namespace fenestra {
 
 Sun::Sun(double elevation, double azimuth, double illuminance, double diameter)
-    : elevation_deg(elevation),
-      azimuth_deg(azimuth),
-      normal_illuminance(illuminance),
-      angular_diameter_deg(diameter) {
+    : elevation_deg_(elevation),
+      azimuth_deg_(azimuth),
+      normal_illuminance_(illuminance),
+      angular_diameter_deg_(diameter),
+      frame_(direction_from_elevation_azimuth(radians(elevation), radians(azimuth))),
+      cos_half_angle_(std::cos(radians(diameter / 2))) {
     if (!std::isfinite(elevation) || elevation <= 0 || elevation > 90)
         throw std::invalid_argument(
             "sun is below the horizon: elevation must be in (0, 90] "
@@ -23,10 +25,10 @@ Sun::Sun(double elevation, double azimuth, double illuminance, double diameter)
 }
 
 Vec3 Sun::sample(double u1, double u2) const {
-    double ct = 1 - u1 * (1 - cos_half_angle());
+    double ct = 1 - u1 * (1 - cos_half_angle_);
     double st = std::sqrt(std::max(0.0, 1 - ct * ct));
     double p = 2 * kPi * u2;
-    return Frame(direction()).to_world({st * std::cos(p), st * std::sin(p), ct});
+    return frame_.to_world({st * std::cos(p), st * std::sin(p), ct});
 }
 
 }  // namespace fenestra

@@ -4,24 +4,28 @@
 
 namespace fenestra {
 
-struct Sun {
-    double elevation_deg = 45, azimuth_deg = 180;
-    double normal_illuminance = 0;  // lux on a plane facing the sun
-    double angular_diameter_deg = 0.53;
-
-    Sun() = default;
+class Sun {
+  public:
     Sun(double elevation_deg, double azimuth_deg, double normal_illuminance,
-        double angular_diameter_deg);
+        double angular_diameter_deg = 0.53);
 
-    Vec3 direction() const {
-        return direction_from_elevation_azimuth(radians(elevation_deg), radians(azimuth_deg));
-    }
-    double cos_half_angle() const { return std::cos(radians(angular_diameter_deg / 2)); }
-    double solid_angle() const { return 2 * kPi * (1 - cos_half_angle()); }
-    double luminance() const { return normal_illuminance / solid_angle(); }
-    bool contains(Vec3 v) const { return dot(v, direction()) >= cos_half_angle(); }
+    double elevation_deg() const { return elevation_deg_; }
+    double azimuth_deg() const { return azimuth_deg_; }
+    double normal_illuminance() const { return normal_illuminance_; }  // lux facing the sun
+    double angular_diameter_deg() const { return angular_diameter_deg_; }
+
+    Vec3 direction() const { return frame_.n; }
+    double cos_half_angle() const { return cos_half_angle_; }
+    double solid_angle() const { return 2 * kPi * (1 - cos_half_angle_); }
+    double luminance() const { return normal_illuminance_ / solid_angle(); }
+    bool contains(Vec3 v) const { return dot(v, frame_.n) >= cos_half_angle_; }
     // Direction uniform in solid angle over the disc.
     Vec3 sample(double u1, double u2) const;
+
+  private:
+    double elevation_deg_, azimuth_deg_, normal_illuminance_, angular_diameter_deg_;
+    Frame frame_;
+    double cos_half_angle_;
 };
 
 }  // namespace fenestra

@@ -57,8 +57,9 @@ double DirectLight::sensor_sample(std::size_t s, Rng& rng) const {
         for (int k = 0; k < sky_samples_; ++k) {
             // Stratified through the table: each sample gets its own slice of the CDF.
             int cell = static_cast<int>(table.sample((k + rng.uniform()) / sky_samples_));
-            Vec3 v = sky.sample_in_cell(cell, rng.uniform(), rng.uniform());
-            double f = sky.luminance(v) * std::max(0.0, dot(v, n));
+            Sky::Direction d = sky.sample_in_cell(cell, rng.uniform(), rng.uniform());
+            const Vec3 v = d.v;
+            double f = d.luminance * std::max(0.0, dot(v, n));
             if (f == 0) continue;
             double pdf = table.pmf(cell) / sky.cell_solid_angle(cell);
             sum += f / pdf * scene.transmittance(p, v, std::numeric_limits<double>::infinity());
@@ -73,7 +74,7 @@ double DirectLight::sensor_sample(std::size_t s, Rng& rng) const {
             if (c > 0 && v.z > 0)
                 sum += c * scene.transmittance(p, v, std::numeric_limits<double>::infinity());
         }
-        e += sun->normal_illuminance * sum / kSunSamples;
+        e += sun->normal_illuminance() * sum / kSunSamples;
     }
     return e;
 }

@@ -123,10 +123,10 @@ TEST_F(SceneFileTest, RoundTripIsExact) {
     EXPECT_NEAR(b.sky->horizontal_illuminance(), 10000, 1e-6);
 
     ASSERT_TRUE(b.sun);
-    EXPECT_TRUE(same_bits(a.sun->elevation_deg, b.sun->elevation_deg));
-    EXPECT_TRUE(same_bits(a.sun->azimuth_deg, b.sun->azimuth_deg));
-    EXPECT_TRUE(same_bits(a.sun->normal_illuminance, b.sun->normal_illuminance));
-    EXPECT_TRUE(same_bits(a.sun->angular_diameter_deg, b.sun->angular_diameter_deg));
+    EXPECT_TRUE(same_bits(a.sun->elevation_deg(), b.sun->elevation_deg()));
+    EXPECT_TRUE(same_bits(a.sun->azimuth_deg(), b.sun->azimuth_deg()));
+    EXPECT_TRUE(same_bits(a.sun->normal_illuminance(), b.sun->normal_illuminance()));
+    EXPECT_TRUE(same_bits(a.sun->angular_diameter_deg(), b.sun->angular_diameter_deg()));
 
     ASSERT_TRUE(b.camera);
     EXPECT_TRUE(same_bits(a.camera->position, b.camera->position));
