@@ -68,7 +68,8 @@ Scene::Scene(const SceneDesc& desc)
     }
     center_ = (lo + hi) * 0.5;
     radius_ = std::max(1e-3, 0.5 * length(hi - lo));
-    epsilon_ = 1e-5 * std::max(1.0, length(center_) + radius_);
+    // About 30 float ulps at the scene's largest coordinate.
+    epsilon_ = 2e-6 * std::max(1.0, length(center_) + radius_);
 
     const std::size_t nt = desc.triangle_count();
     normals_.resize(nt);

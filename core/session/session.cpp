@@ -23,7 +23,7 @@ Receivers make_receivers(const Scene& scene, std::optional<Camera> camera,
         r.sensors = std::move(*sensors);
         // Sensors usually sit on a surface; lift them so their rays do not find it.
         for (std::size_t s = 0; s < r.sensors.size(); ++s)
-            r.sensors.points[s] += r.sensors.normals[s] * (10 * scene.epsilon());
+            r.sensors.points[s] += r.sensors.normals[s] * (4 * scene.epsilon());
     }
     return r;
 }

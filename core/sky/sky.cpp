@@ -69,9 +69,15 @@ Sky Sky::table(std::vector<double> theta_deg, std::vector<double> phi_deg,
 Sky Sky::uniform(double luminance) {
     if (!std::isfinite(luminance) || luminance < 0)
         throw std::invalid_argument("uniform sky luminance must be finite and non-negative");
+    // As fine a grid as the CIE skies: sampling then follows cos θ at sensors and is
+    // stratified, instead of drawing from one cell the size of the hemisphere.
+    std::vector<double> theta, phi;
+    for (int i = 0; i <= 90; ++i) theta.push_back(i);
+    for (int j = 0; j < 180; ++j) phi.push_back(2.0 * j);
+    std::vector<double> values(theta.size() * phi.size(), luminance);
     std::ostringstream s;
     s << "uniform " << luminance << " cd/m2";
-    return Sky({0.0, 90.0}, {0.0}, {luminance, luminance}, s.str());
+    return Sky(std::move(theta), std::move(phi), std::move(values), s.str());
 }
 
 Sky::Sky(std::vector<double> theta_deg, std::vector<double> phi_deg, std::vector<double> values,

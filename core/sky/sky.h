@@ -85,19 +85,28 @@ struct GaussLegendre4 {
 
 template <class Weight>
 double Sky::integrate_cell(int cell, Weight weight) const {
+    // Sub-cells of at most kMaxQuadratureStep, so that weights with a kink such as
+    // max(0, n·v) stay accurate on coarse tables (a uniform sky is one cell).
+    constexpr double kMaxQuadratureStep = 2.0 * kPi / 180.0;
     int i = cell / phi_cells(), j = cell % phi_cells();
-    double t0 = theta_[i], t1 = theta_[i + 1], p0 = phi_[j], p1 = phi_end(j);
+    const double t0 = theta_[i], p0 = phi_[j];
+    const int nt = static_cast<int>(std::ceil((theta_[i + 1] - t0) / kMaxQuadratureStep - 1e-9));
+    const int np = static_cast<int>(std::ceil((phi_end(j) - p0) / kMaxQuadratureStep - 1e-9));
+    const double dt = (theta_[i + 1] - t0) / nt, dp = (phi_end(j) - p0) / np;
     double sum = 0;
-    for (int a = 0; a < 4; ++a) {
-        double t = t0 + (t1 - t0) * GaussLegendre4::x[a];
-        double st = std::sin(t), ct = std::cos(t);
-        for (int b = 0; b < 4; ++b) {
-            double p = p0 + (p1 - p0) * GaussLegendre4::x[b];
-            Vec3 v{st * std::sin(p), st * std::cos(p), ct};
-            sum += GaussLegendre4::w[a] * GaussLegendre4::w[b] * bilinear(t, p) * weight(v) * st;
+    for (int si = 0; si < nt; ++si)
+        for (int a = 0; a < 4; ++a) {
+            double t = t0 + dt * (si + GaussLegendre4::x[a]);
+            double st = std::sin(t), ct = std::cos(t);
+            for (int sj = 0; sj < np; ++sj)
+                for (int b = 0; b < 4; ++b) {
+                    double p = p0 + dp * (sj + GaussLegendre4::x[b]);
+                    Vec3 v{st * std::sin(p), st * std::cos(p), ct};
+                    sum += GaussLegendre4::w[a] * GaussLegendre4::w[b] *
+                           bilinear_in_cell(i, j, t, p) * weight(v) * st;
+                }
         }
-    }
-    return sum * (t1 - t0) * (p1 - p0);
+    return sum * dt * dp;
 }
 
 }  // namespace fenestra

@@ -9,6 +9,7 @@ namespace {
 // The sun disc is sampled this many times per sensor estimate; only a partly shadowed disc
 // makes them differ.
 constexpr int kSunSamples = 16;
+constexpr double kReachableShare = 1e-4;
 
 }  // namespace
 
@@ -23,8 +24,11 @@ DirectLight::DirectLight(const LightSources& sources, const Receivers& receivers
             std::vector<double> w;
             if (sky)
                 for (int c = 0; c < sky->cell_count(); ++c)
-                    w.push_back(
-                        sky->integrate_cell(c, [n](Vec3 v) { return std::max(0.0, dot(v, n)); }));
+                    // The small share of plain flux keeps every lit cell reachable, so a cell
+                    // whose quadrature points all miss the sensor's hemisphere loses no light.
+                    w.push_back(sky->integrate_cell(c, [n](Vec3 v) {
+                        return std::max(0.0, dot(v, n));
+                    }) + kReachableShare * sky->cell_flux()[c]);
             it = by_normal.emplace(key, sky_tables_.size()).first;
             sky_tables_.emplace_back(w);
         }

@@ -60,9 +60,11 @@ void LightTracer::trace(const EmittedRay& ray, Rng& rng, RayScratch& out) const 
     Vec3 origin = ray.origin, dir = ray.direction;
     if (ray.source == Source::Surface) {
         // Direct light of an emitting surface at the sensors; the camera sees it directly.
+        // The ray's flux covers both faces, one chosen at random: this face carries twice its
+        // half, so its radiance per unit flux is 1/π.
         Vec3 n = scene_.normal(ray.triangle);
         Vec3 side = dot(n, dir) > 0 ? n : -n;
-        connect_to_sensors(origin, side, flux / (2 * kPi), out);
+        connect_to_sensors(origin, side, flux / kPi, out);
     }
     double tnear = 0;
     for (int vertex = 0; vertex < kMaxVertices; ++vertex) {

@@ -16,8 +16,8 @@ class LightTracer {
 
   private:
     // Light leaving point x (on the side of unit normal `side`) toward each receiver, with
-    // `radiance_factor` the outgoing radiance per unit flux (the BRDF ρ/π, or 1/2π for a
-    // two-sided Lambertian emitter) times the flux.
+    // `radiance_factor` the outgoing radiance per unit flux (the BRDF ρ/π, or 1/π for the face an
+    // emitting surface emitted from) times the flux.
     void connect_to_camera(Vec3 x, Vec3 side, Rgb radiance_factor, RayScratch& out) const;
     void connect_to_sensors(Vec3 x, Vec3 side, Rgb radiance_factor, RayScratch& out) const;
 
