@@ -19,6 +19,16 @@ namespace {
 using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
 using IntArray = py::array_t<int64_t, py::array::c_style | py::array::forcecast>;
 
+// Any array-like (numpy array, nested lists) as an array, or a TypeError naming `what`.
+py::array as_array(const py::object& obj, const std::string& what) {
+    py::array a = py::array::ensure(obj);
+    if (!a) {
+        PyErr_Clear();
+        throw py::type_error(what + " must be an array or nested sequence of numbers");
+    }
+    return a;
+}
+
 // numpy's dtype kind: b bool, i/u integer, f float, c complex, O object, U/S text.
 void check_kind(const py::array& a, const std::string& what, const std::string& allowed) {
     char kind = a.dtype().kind();
@@ -34,7 +44,8 @@ std::string shape_of(const py::array& a) {
 }
 
 // A (N, 3) numeric array as contiguous float64, or a ValueError naming `what`.
-DoubleArray rows_of_3(const py::array& a, const std::string& what) {
+DoubleArray rows_of_3(const py::object& obj, const std::string& what) {
+    py::array a = as_array(obj, what);
     check_kind(a, what, "iuf");
     if (a.ndim() != 2 || a.shape(1) != 3)
         throw py::value_error(what + " must have shape (N, 3), got " + shape_of(a));
@@ -150,7 +161,10 @@ PYBIND11_MODULE(_core, m) {
         .def_static("uniform", &Sky::uniform, py::arg("luminance"))
         .def_static(
             "table",
-            [](const py::array& theta, const py::array& phi, const py::array& l) {
+            [](const py::object& theta_obj, const py::object& phi_obj, const py::object& l_obj) {
+                py::array theta = as_array(theta_obj, "sky table theta"),
+                          phi = as_array(phi_obj, "sky table phi"),
+                          l = as_array(l_obj, "sky table luminance");
                 check_kind(theta, "sky table theta", "iuf");
                 check_kind(phi, "sky table phi", "iuf");
                 check_kind(l, "sky table luminance", "iuf");
@@ -214,7 +228,7 @@ PYBIND11_MODULE(_core, m) {
         .def_readonly("height", &Camera::height);
 
     py::class_<Sensors>(m, "Sensors")
-        .def(py::init([](const py::array& p, const py::array& n) {
+        .def(py::init([](const py::object& p, const py::object& n) {
                  return Sensors(to_points(rows_of_3(p, "sensor points")),
                                 to_points(rows_of_3(n, "sensor normals")));
              }),
@@ -227,10 +241,11 @@ PYBIND11_MODULE(_core, m) {
         .def(py::init<>())
         .def(
             "add_mesh",
-            [](SceneDesc& s, const py::array& v, const py::array& t, const Material& mat,
+            [](SceneDesc& s, const py::object& v, const py::object& t_obj, const Material& mat,
                const py::object& portal, std::optional<std::string> name) {
                 std::string n = name.value_or("mesh" + std::to_string(s.meshes.size()));
                 DoubleArray verts = rows_of_3(v, "mesh '" + n + "': vertices");
+                py::array t = as_array(t_obj, "mesh '" + n + "': triangles");
                 check_kind(t, "mesh '" + n + "': triangles", "iu");
                 if (t.ndim() != 2 || t.shape(1) != 3)
                     throw py::value_error(
@@ -259,7 +274,18 @@ PYBIND11_MODULE(_core, m) {
             py::arg("name") = py::none())
         .def_readwrite("sky", &SceneDesc::sky)
         .def_readwrite("sun", &SceneDesc::sun)
-        .def_readwrite("camera", &SceneDesc::camera)
+        .def_property(
+            "camera", [](const SceneDesc& s) { return s.camera; },
+            [](SceneDesc& s, std::optional<Camera> c) {
+                auto old = s.camera;
+                s.camera = std::move(c);
+                try {
+                    s.check_region();
+                } catch (...) {
+                    s.camera = old;
+                    throw;
+                }
+            })
         .def_readwrite("sensors", &SceneDesc::sensors)
         .def_property(
             "region",

@@ -20,8 +20,8 @@ LightSources::LightSources(const Scene& scene, const std::optional<Sky>& sky,
     surface_flux_ = surface_triangles_.total();
 }
 
-Vec3 LightSources::disk_point(Vec3 v, double u1, double u2) const {
-    Vec3 d = sample_disk(u1, u2) * disk_radius_;
+Vec3 LightSources::disk_point(Vec3 v, Rng& rng) const {
+    Vec3 d = sample_disk(rng) * disk_radius_;
     return scene_.center() + Frame(v).to_world({d.x, d.y, 0}) + v * (2 * disk_radius_);
 }
 
@@ -46,7 +46,7 @@ EmittedRay LightSources::sample_surface(Rng& rng, double source_probability) con
     ray.source = Source::Surface;
     ray.triangle = t;
     ray.cell = static_cast<uint32_t>(k);
-    ray.direction = Frame(n).to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform()));
+    ray.direction = Frame(n).to_world(sample_cosine_hemisphere(rng));
     ray.origin = p + n * scene_.epsilon();
     // Density in projected area x solid angle: pmf / area for the point, 1/(2π) for a
     // cosine-weighted direction on one of two sides.

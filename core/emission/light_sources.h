@@ -28,7 +28,7 @@ class LightSources {
     double disk_radius() const { return disk_radius_; }
     double disk_area() const { return kPi * disk_radius_ * disk_radius_; }
     // A point on that disk, placed outside the scene on the side the light comes from.
-    Vec3 disk_point(Vec3 toward_source, double u1, double u2) const;
+    Vec3 disk_point(Vec3 toward_source, Rng& rng) const;
     // Distance from the scene centre to the line, across the direction: > radius means the
     // disk cannot have produced it.
     double offset_from_center(Vec3 origin, Vec3 toward_source) const;

@@ -27,7 +27,7 @@ EmittedRay UniformEmission::sample(Rng& rng) const {
         radiance_over_pdf = sun.normal_illuminance() / source_choice_.pmf(1);
     }
     ray.direction = -v;
-    ray.origin = sources_.disk_point(v, rng.uniform(), rng.uniform());
+    ray.origin = sources_.disk_point(v, rng);
     ray.flux = Rgb(radiance_over_pdf * sources_.disk_area());
     return ray;
 }

@@ -4,12 +4,21 @@
 #include <string>
 
 namespace fenestra {
+namespace {
+
+constexpr double kMaxPixels = 1e8;
+
+}  // namespace
 
 Camera::Camera(Vec3 position_, Vec3 look_at_, Vec3 up_, double fov, int w, int h)
     : position(position_), look_at(look_at_), up(up_), fov_deg(fov), width(w), height(h) {
     if (w <= 0 || h <= 0)
         throw std::invalid_argument("camera film must have positive size, got " +
                                     std::to_string(w) + " x " + std::to_string(h));
+    if (static_cast<double>(w) * h > kMaxPixels)
+        throw std::invalid_argument("camera film of " + std::to_string(w) + " x " +
+                                    std::to_string(h) +
+                                    " pixels is too large (at most 1e8 pixels)");
     if (!is_finite(position) || !is_finite(look_at) || !is_finite(up))
         throw std::invalid_argument("camera position, look_at and up must be finite");
     if (!(fov > 0 && fov < 180))

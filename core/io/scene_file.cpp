@@ -322,6 +322,11 @@ void save_scene(const SceneDesc& scene, const std::string& path) {
         throw std::runtime_error("cannot save scene " + in_quotes(path) + ": " + why);
     };
     // Refuse what load_scene would reject, rather than write a file that cannot be read back.
+    try {
+        scene.check_region();
+    } catch (const std::invalid_argument& e) {
+        refuse(e.what());
+    }
     if (scene.vertices.size() % 3 || scene.triangles.size() % 3)
         refuse("vertices and triangles need 3 values per row");
     if (scene.material_ids.size() != nt || scene.portal_tags.size() != nt)

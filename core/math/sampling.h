@@ -1,27 +1,22 @@
 #pragma once
 // Warps from the unit square to the domains the estimator samples.
+#include "math/rng.h"
 #include "math/vec3.h"
 
 namespace fenestra {
 
-// Uniform on the unit disk (concentric map, Shirley & Chiu 1997); z = 0.
-inline Vec3 sample_disk(double u1, double u2) {
-    double a = 2 * u1 - 1, b = 2 * u2 - 1;
-    if (a == 0 && b == 0) return {};
-    double r, phi;
-    if (std::abs(a) > std::abs(b)) {
-        r = a;
-        phi = (kPi / 4) * (b / a);
-    } else {
-        r = b;
-        phi = kPi / 2 - (kPi / 4) * (a / b);
+// Uniform on the unit disk, by rejection from the square: no trigonometry on the hot path
+// (1.27 tries on average).
+inline Vec3 sample_disk(Rng& rng) {
+    for (;;) {
+        double a = 2 * rng.uniform() - 1, b = 2 * rng.uniform() - 1;
+        if (a * a + b * b < 1) return {a, b, 0};
     }
-    return {r * std::cos(phi), r * std::sin(phi), 0};
 }
 
-// Cosine-weighted on the hemisphere around +z (density cos θ / π).
-inline Vec3 sample_cosine_hemisphere(double u1, double u2) {
-    Vec3 d = sample_disk(u1, u2);
+// Cosine-weighted on the hemisphere around +z (density cos θ / π), by Malley's method.
+inline Vec3 sample_cosine_hemisphere(Rng& rng) {
+    Vec3 d = sample_disk(rng);
     return {d.x, d.y, std::sqrt(std::max(0.0, 1 - d.x * d.x - d.y * d.y))};
 }
 

@@ -7,6 +7,7 @@ namespace fenestra {
 namespace {
 
 GlassResponse slab(double r, double tau) {
+    if (r >= 1.0) return {1.0, 0.0};  // grazing: total reflection, and 0/0 below
     double denom = 1.0 - r * r * tau * tau;
     return {r + (1 - r) * (1 - r) * tau * tau * r / denom, (1 - r) * (1 - r) * tau / denom};
 }

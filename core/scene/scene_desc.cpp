@@ -3,6 +3,11 @@
 #include <stdexcept>
 
 namespace fenestra {
+namespace {
+
+constexpr double kMaxCoordinate = 1e7;  // metres
+
+}  // namespace
 
 void SceneDesc::add_mesh(const std::string& name, const std::vector<double>& verts,
                          const std::vector<int64_t>& tris, const Material& material,
@@ -11,9 +16,14 @@ void SceneDesc::add_mesh(const std::string& name, const std::vector<double>& ver
     if (verts.size() % 3 || tris.size() % 3)
         throw std::invalid_argument(where + "vertices and triangles need 3 values per row");
     const std::size_t nv = verts.size() / 3, nt = tris.size() / 3;
-    for (double v : verts)
+    for (double v : verts) {
         if (!std::isfinite(v))
             throw std::invalid_argument(where + "vertices contain NaN or infinite values");
+        // Stored and traced as float; Embree asserts on coordinates near float's range.
+        if (std::abs(v) > kMaxCoordinate)
+            throw std::invalid_argument(where + "vertices out of range: coordinate " +
+                                        std::to_string(v) + " is beyond +-1e7 m");
+    }
     for (int64_t i : tris)
         if (i < 0 || static_cast<std::size_t>(i) >= nv)
             throw std::invalid_argument(where + "triangle index " + std::to_string(i) +
@@ -36,8 +46,9 @@ void SceneDesc::add_mesh(const std::string& name, const std::vector<double>& ver
     MeshRange range{name, static_cast<uint32_t>(triangle_count()), 0};
     std::size_t dropped = 0;
     for (std::size_t t = 0; t < nt; ++t) {
+        // Zero area as traced, in float: a triangle can collapse only after rounding.
         auto p = [&](int k) {
-            const double* v = &verts[3 * tris[3 * t + k]];
+            const float* v = &vertices[3 * (base + tris[3 * t + k])];
             return Vec3{v[0], v[1], v[2]};
         };
         if (length(cross(p(1) - p(0), p(2) - p(0))) == 0) {

@@ -52,6 +52,11 @@ Sky Sky::cie(int sky_type, double sun_elevation_deg, double sun_azimuth_deg,
             "CIE sky type must be 1..15 (ISO 15469) or 16 (traditional "
             "overcast), got " +
             std::to_string(sky_type));
+    if (!std::isfinite(horizontal_illuminance) || !std::isfinite(zenith_luminance))
+        throw std::invalid_argument(
+            "CIE sky horizontal_illuminance and zenith_luminance must be finite");
+    if (!std::isfinite(sun_azimuth_deg))
+        throw std::invalid_argument("CIE sky sun azimuth must be finite");
     bool by_illuminance = horizontal_illuminance > 0, by_zenith = zenith_luminance > 0;
     if (by_illuminance == by_zenith)
         throw std::invalid_argument(

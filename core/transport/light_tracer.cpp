@@ -45,13 +45,13 @@ void LightTracer::connect_to_sensors(Vec3 x, Vec3 side, Rgb factor, RayScratch& 
     const double y = factor.luminance();
     for (std::size_t s = 0; s < sensors.size(); ++s) {
         Vec3 to_s = sensors.points[s] - x;
+        // Facing tests first, unnormalised: most sensors fail them.
+        double proj_x = dot(side, to_s), proj_s = -dot(sensors.normals[s], to_s);
+        if (proj_x <= 0 || proj_s <= 0) continue;
         double dist2 = dot(to_s, to_s);
         double dist = std::sqrt(dist2);
-        Vec3 d = to_s / dist;
-        double cos_x = dot(side, d), cos_s = -dot(sensors.normals[s], d);
-        if (cos_x <= 0 || cos_s <= 0) continue;
-        double t = scene_.transmittance(x, d, dist);
-        if (t > 0) out.add_sensor(static_cast<int>(s), y * t * cos_x * cos_s / dist2);
+        double t = scene_.transmittance(x, to_s / dist, dist);
+        if (t > 0) out.add_sensor(static_cast<int>(s), y * t * proj_x * proj_s / (dist2 * dist2));
     }
 }
 
@@ -90,7 +90,7 @@ void LightTracer::trace(const EmittedRay& ray, Rng& rng, RayScratch& out) const 
         double survive = std::min(1.0, m.reflectance.max());
         if (rng.uniform() >= survive) return;
         flux = reflected / survive;
-        dir = Frame(side).to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform()));
+        dir = Frame(side).to_world(sample_cosine_hemisphere(rng));
         origin = x;
         tnear = 0;
     }
