@@ -16,6 +16,7 @@ find_package(pybind11 CONFIG REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(Qhull CONFIG REQUIRED)
 # OpenImageIO's CMake package names a missing /usr/include/opencv4; its pkg-config file does not.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)

@@ -12,6 +12,8 @@ add_library(fenestra_core STATIC
   film/tally.cpp
   emission/light_sources.cpp
   emission/uniform_emission.cpp
+  emission/portals.cpp
+  emission/portal_emission.cpp
   emission/emission_factory.cpp
   transport/light_tracer.cpp
   transport/direct_light.cpp
@@ -20,4 +22,4 @@ add_library(fenestra_core STATIC
   io/scene_file.cpp
 )
 target_include_directories(fenestra_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fenestra_core PUBLIC embree TBB::tbb PRIVATE PkgConfig::OIIO nlohmann_json::nlohmann_json)
+target_link_libraries(fenestra_core PUBLIC embree TBB::tbb PRIVATE PkgConfig::OIIO nlohmann_json::nlohmann_json Qhull::qhull_r)

@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "emission/portal_emission.h"
 #include "emission/uniform_emission.h"
 
 namespace fenestra {
@@ -13,7 +14,10 @@ std::unique_ptr<EmissionStrategy> make_emission(const std::string& name,
         throw std::invalid_argument("defensive fraction must be in [0, 1], got " +
                                     std::to_string(*defensive));
     if (name == "uniform") return std::make_unique<UniformEmission>(sources);
-    if (name == "portal" || name == "adaptive" || name == "portal+adaptive")
+    if (name == "portal")
+        return std::make_unique<PortalEmission>(
+            sources, defensive.value_or(PortalEmission::kDefaultDefensive));
+    if (name == "adaptive" || name == "portal+adaptive")
         throw std::invalid_argument("emission '" + name +
                                     "' is not available in this version yet; use 'uniform'");
     throw std::invalid_argument("unknown emission '" + name +

@@ -13,6 +13,7 @@ struct EmittedRay {
     // g/p: the source's radiance over the density the ray was drawn with (in projected area
     // times solid angle). What one ray carries before dividing by the number of rays.
     Rgb flux;
+    Rgb radiance;  // g: the source's own radiance along the ray
     Source source = Source::Sky;
     uint32_t triangle = 0;  // Surface: the emitting triangle
     uint32_t cell = 0;      // strategy-specific index for feedback

@@ -51,7 +51,8 @@ EmittedRay LightSources::sample_surface(Rng& rng, double source_probability) con
     // Density in projected area x solid angle: pmf / area for the point, 1/(2π) for a
     // cosine-weighted direction on one of two sides.
     double p_proj = source_probability * surface_triangles_.pmf(k) / scene_.area(t) / (2 * kPi);
-    ray.flux = scene_.material(t).luminance / p_proj;
+    ray.radiance = scene_.material(t).luminance;
+    ray.flux = ray.radiance / p_proj;
     return ray;
 }
 

@@ -13,11 +13,13 @@ EmittedRay UniformEmission::sample(Rng& rng) const {
     ray.source = source;
     Vec3 v;
     double radiance_over_pdf;  // per unit projected area of the disk
+    double sky_radiance = 0;
     if (source == Source::Sky) {
         const Sky& sky = *sources_.sky();
         int cell = static_cast<int>(sources_.sky_cells().sample(rng.uniform()));
         Sky::Direction d = sky.sample_in_cell(cell, rng.uniform(), rng.uniform());
         v = d.v;
+        sky_radiance = d.luminance;
         ray.cell = static_cast<uint32_t>(cell);
         radiance_over_pdf = d.luminance * sky.cell_solid_angle(cell) /
                             (source_choice_.pmf(0) * sources_.sky_cells().pmf(cell));
@@ -28,6 +30,7 @@ EmittedRay UniformEmission::sample(Rng& rng) const {
     }
     ray.direction = -v;
     ray.origin = sources_.disk_point(v, rng);
+    ray.radiance = Rgb(source == Source::Sky ? sky_radiance : sources_.sun()->luminance());
     ray.flux = Rgb(radiance_over_pdf * sources_.disk_area());
     return ray;
 }

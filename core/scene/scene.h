@@ -5,6 +5,7 @@
 #include <memory>
 #include <vector>
 
+#include "scene/embree_handles.h"
 #include "scene/scene_desc.h"
 
 namespace fenestra {
@@ -61,14 +62,8 @@ class Scene {
   private:
     void record(Vec3 o, Vec3 d, double tnear, double tfar, bool occlusion) const;
 
-    struct DeviceDeleter {
-        void operator()(RTCDevice d) const { rtcReleaseDevice(d); }
-    };
-    struct SceneDeleter {
-        void operator()(RTCScene s) const { rtcReleaseScene(s); }
-    };
-    std::unique_ptr<RTCDeviceTy, DeviceDeleter> device_;
-    std::unique_ptr<RTCSceneTy, SceneDeleter> rtc_scene_;
+    EmbreeDevice device_;
+    EmbreeScene rtc_scene_;
 
     std::vector<float> vertices_;
     std::vector<uint32_t> triangles_, material_ids_;

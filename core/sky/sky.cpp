@@ -165,6 +165,26 @@ double Sky::cell_solid_angle(int cell) const {
     return (cos_theta_[i] - cos_theta_[i + 1]) * (phi_end(j) - phi_[j]);
 }
 
+Sky::CellShape Sky::cell_shape(int cell) const {
+    const int i = cell / phi_cells(), j = cell % phi_cells();
+    auto dir = [](double t, double p) {
+        return Vec3{std::sin(t) * std::sin(p), std::sin(t) * std::cos(p), std::cos(t)};
+    };
+    const double t0 = theta_[i], t1 = theta_[i + 1], p0 = phi_[j], p1 = phi_end(j);
+    CellShape shape;
+    shape.centre = dir(0.5 * (t0 + t1), 0.5 * (p0 + p1));
+    // Corners, edge midpoints, and the edge points nearest the equator bound the angle; a
+    // 10% margin covers the arcs between these samples.
+    double min_cos = 1;
+    for (double t : {t0, 0.5 * (t0 + t1), t1})
+        for (double p : {p0, 0.5 * (p0 + p1), p1})
+            min_cos = std::min(min_cos, dot(dir(t, p), shape.centre));
+    shape.radius = 1.1 * std::acos(std::clamp(min_cos, -1.0, 1.0));
+    shape.max_luminance =
+        std::max({node(i, j), node(i, j + 1), node(i + 1, j), node(i + 1, j + 1)});
+    return shape;
+}
+
 Sky::Direction Sky::sample_in_cell(int cell, double u1, double u2) const {
     int i = cell / phi_cells(), j = cell % phi_cells();
     double c0 = cos_theta_[i], c1 = cos_theta_[i + 1];

@@ -34,6 +34,13 @@ class Sky {
     int cell_count() const { return theta_cells() * phi_cells(); }
     int cell_of(Vec3 v) const;  // -1 below the horizon
     double cell_solid_angle(int cell) const;
+    // A cell's central direction, the largest angle from it to any point of the cell, and
+    // the largest luminance in it (bilinear: at a corner).
+    struct CellShape {
+        Vec3 centre;
+        double radius = 0, max_luminance = 0;
+    };
+    CellShape cell_shape(int cell) const;
     // Direction uniform in solid angle inside a cell, from two uniform numbers, with the
     // luminance there (found without searching the grid again).
     struct Direction {

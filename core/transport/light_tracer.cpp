@@ -56,6 +56,7 @@ void LightTracer::connect_to_sensors(Vec3 x, Vec3 side, Rgb factor, RayScratch& 
 }
 
 void LightTracer::trace(const EmittedRay& ray, Rng& rng, RayScratch& out) const {
+    if (ray.flux.is_black()) return;  // a rejected proposal: counted, carries nothing
     Rgb flux = ray.flux;
     Vec3 origin = ray.origin, dir = ray.direction;
     if (ray.source == Source::Surface) {

@@ -1,0 +1,161 @@
+#include "emission/portal_emission.h"
+
+#include <algorithm>
+#include <map>
+
+namespace fenestra {
+namespace {
+
+// Portal planes: triangles grouped by normal, so per-cell and per-ray sums run over planes.
+struct Plane {
+    Vec3 normal;
+    double area = 0;
+};
+
+std::vector<Plane> planes_of(const Portals& portals) {
+    std::map<std::array<double, 3>, double> by_normal;
+    for (const auto& t : portals.triangles()) {
+        // n and -n are the same plane for |v·n|.
+        Vec3 n = t.normal;
+        if (n.z < 0 || (n.z == 0 && (n.y < 0 || (n.y == 0 && n.x < 0)))) n = -n;
+        by_normal[{n.x, n.y, n.z}] += t.area;
+    }
+    std::vector<Plane> planes;
+    for (const auto& [n, a] : by_normal) planes.push_back({{n[0], n[1], n[2]}, a});
+    return planes;
+}
+
+}  // namespace
+
+PortalEmission::PortalEmission(const LightSources& sources, double defensive)
+    : sources_(sources), uniform_(sources), portals_(sources.scene()), defensive_(defensive) {
+    warnings_ = portals_.warnings();
+    if (portals_.empty()) {
+        use_uniform_only_ = true;
+        warnings_.push_back(
+            "emission 'portal': the scene has no portal faces (tags 1 window, 2 door, "
+            "3 opening); emitting with 'uniform' instead");
+        return;
+    }
+    build_sky_table();
+    const double sun_flux = sources_.sun()
+                                ? sources_.sun()->normal_illuminance() *
+                                      portals_.projected_area(sources_.sun()->direction())
+                                : 0.0;
+    source_choice_ = Distribution1D({sky_cells_.total(), sun_flux, sources_.surface_flux()});
+    if (source_choice_.empty()) use_uniform_only_ = true;
+}
+
+void PortalEmission::build_sky_table() {
+    if (!sources_.sky()) return;
+    const Sky& sky = *sources_.sky();
+    const std::vector<Plane> planes = planes_of(portals_);
+    const double total_area = portals_.total_area();
+    const int cells = sky.cell_count();
+    std::vector<double> weights(cells);
+    cell_bound_.resize(cells);
+    cell_cut_.resize(cells);
+    for (int c = 0; c < cells; ++c) {
+        const Sky::CellShape shape = sky.cell_shape(c);
+        const double flux_x = sky.integrate_cell(c, [](Vec3 v) { return v.x; });
+        const double flux_y = sky.integrate_cell(c, [](Vec3 v) { return v.y; });
+        const double flux_z = sky.integrate_cell(c, [](Vec3 v) { return v.z; });
+        const Vec3 flux_vector{flux_x, flux_y, flux_z};  // F_ij
+        double w = 0, a_centre = 0;
+        for (const Plane& p : planes) {
+            const double c_dot = dot(shape.centre, p.normal);
+            a_centre += p.area * std::abs(c_dot);
+            if (std::abs(c_dot) > std::sin(std::min(kPi / 2, shape.radius))) {
+                w += p.area * std::abs(dot(flux_vector, p.normal));  // one side: |F·n|
+            } else {
+                cell_cut_[c] = 1;
+                const Vec3 n = p.normal;
+                w += p.area * sky.integrate_cell(c, [n](Vec3 v) { return std::abs(dot(v, n)); });
+            }
+        }
+        weights[c] = w;
+        // |v·n| moves by at most the angle from the centre, so A(v) <= A(centre) + r ΣS; the
+        // bilinear luminance peaks at a corner.
+        cell_bound_[c] = shape.max_luminance * (a_centre + shape.radius * total_area);
+    }
+    sky_cells_ = Distribution1D(weights);
+}
+
+PortalEmission::Proposal PortalEmission::propose_through_portals(Rng& rng) const {
+    const auto source = static_cast<Source>(source_choice_.sample(rng.uniform()));
+    if (source == Source::Surface) return {sources_.sample_surface(rng, 1.0), 1};
+    Proposal proposal;
+    EmittedRay& ray = proposal.ray;
+    ray.source = source;
+    Vec3 v;
+    if (source == Source::Sky) {
+        const Sky& sky = *sources_.sky();
+        const int cell = static_cast<int>(sky_cells_.sample(rng.uniform()));
+        const Sky::Direction d = sky.sample_in_cell(cell, rng.uniform(), rng.uniform());
+        // Rejection inside the cell realises density (3) ∝ A(v) g(v) exactly.
+        if (rng.uniform() * cell_bound_[cell] >= portals_.projected_area(d.v) * d.luminance)
+            return proposal;
+        v = d.v;
+        ray.cell = static_cast<uint32_t>(cell);
+        ray.radiance = Rgb(d.luminance);
+    } else {
+        v = sources_.sun()->sample(rng.uniform(), rng.uniform());
+        ray.radiance = Rgb(sources_.sun()->luminance());
+    }
+    const double a_of_v = portals_.projected_area(v);
+    const std::size_t t = portals_.choose_triangle(v, a_of_v, rng.uniform());
+    const Vec3 x = portals_.sample_point(t, rng.uniform(), rng.uniform());
+    // Back along the light, outside the scene: what stands between source and portal still
+    // casts its shadow.
+    ray.origin = x + v * (dot(sources_.scene().center() - x, v) + 2 * sources_.disk_radius());
+    ray.direction = -v;
+    // A line through N portal triangles was proposed N times over. (N = 0 is a numerical
+    // miss at a shared edge of the triangle it was drawn on.)
+    proposal.crossings = std::max(1, portals_.crossings(ray.origin, ray.direction));
+    if (rng.uniform() * proposal.crossings >= 1.0) ray.radiance = Rgb();
+    return proposal;
+}
+
+double PortalEmission::portal_density(const EmittedRay& ray, int crossings) const {
+    if (ray.source == Source::Surface) return sources_.surface_density(ray, source_choice_.pmf(2));
+    if (crossings <= 0) return 0.0;
+    const Vec3 v = -ray.direction;
+    if (ray.source == Source::Sky) {
+        const Sky& sky = *sources_.sky();
+        const int cell = sky.cell_of(v);
+        if (cell < 0 || sky_cells_.pmf(cell) == 0) return 0.0;
+        // Cell, then uniform in it with acceptance A g / M, then triangle and point (1/A).
+        return source_choice_.pmf(0) * sky_cells_.pmf(cell) * ray.radiance.luminance() /
+               (sky.cell_solid_angle(cell) * cell_bound_[cell]);
+    }
+    const Sun& sun = *sources_.sun();
+    const double a_of_v = portals_.projected_area(v);
+    if (!sun.contains(v) || a_of_v <= 0) return 0.0;
+    return source_choice_.pmf(1) / (sun.solid_angle() * a_of_v);
+}
+
+double PortalEmission::density(const EmittedRay& ray) const {
+    if (use_uniform_only_) return uniform_.density(ray);
+    const int n = ray.source == Source::Surface ? 1 : portals_.crossings(ray.origin, ray.direction);
+    return defensive_ * uniform_.density(ray) + (1 - defensive_) * portal_density(ray, n);
+}
+
+EmittedRay PortalEmission::sample(Rng& rng) const {
+    if (use_uniform_only_) return uniform_.sample(rng);
+    EmittedRay ray;
+    int n = 0;
+    if (rng.uniform() < defensive_) {
+        ray = uniform_.sample(rng);
+        n = ray.source == Source::Surface ? 1 : portals_.crossings(ray.origin, ray.direction);
+    } else {
+        Proposal proposal = propose_through_portals(rng);
+        if (proposal.ray.radiance.is_black()) return proposal.ray;  // rejected: carries nothing
+        ray = proposal.ray;
+        n = proposal.crossings;
+    }
+    const double m = defensive_ * uniform_.density(ray) + (1 - defensive_) * portal_density(ray, n);
+    ray.flux = m > 0 ? ray.radiance / m : Rgb();
+    return ray;
+}
+
+}  // namespace fenestra

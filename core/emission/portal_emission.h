@@ -1,0 +1,57 @@
+#pragma once
+// `portal`: Algorithm 1 of METHOD.md. Daylight is sent through the marked openings: the sun by
+// a portal triangle chosen by its projected area, the sky by goniogram cells weighted with the
+// flux through all portals (equations 2-3), then a triangle by (1) and a point on it, moved
+// back outside the scene. Overlaps (two windows in line, both faces of a hull) are handled by
+// rejection with probability 1 - 1/N (density 5). Every proposal counts as an emitted ray, so
+// rejections cost rays, never bias. A fraction `defensive` of rays is emitted by `uniform`
+// and every ray is weighted by the mixture density, so a wrong marking costs speed, not light.
+#include <memory>
+#include <vector>
+
+#include "emission/emission_strategy.h"
+#include "emission/light_sources.h"
+#include "emission/portals.h"
+#include "emission/uniform_emission.h"
+
+namespace fenestra {
+
+class PortalEmission : public EmissionStrategy {
+  public:
+    static constexpr double kDefaultDefensive = 0.1;
+
+    PortalEmission(const LightSources& sources, double defensive);
+    std::string name() const override { return "portal"; }
+    EmittedRay sample(Rng& rng) const override;
+    double density(const EmittedRay& ray) const override;
+    std::vector<std::string> warnings() const override { return warnings_; }
+
+    // The pieces of the sky sampling, for tests of equations (2)-(3).
+    const Portals& portals() const { return portals_; }
+    const Distribution1D& sky_cells() const { return sky_cells_; }
+    double sky_cell_bound(int cell) const { return cell_bound_[cell]; }
+    bool sky_cell_is_cut(int cell) const { return cell_cut_[cell]; }
+
+  private:
+    struct Proposal {
+        EmittedRay ray;     // radiance black when rejected
+        int crossings = 1;  // N(x, v) of an accepted daylight ray
+    };
+    Proposal propose_through_portals(Rng& rng) const;
+    // Density of the portal proposals alone, per proposal (rejections included).
+    double portal_density(const EmittedRay& ray, int crossings) const;
+    void build_sky_table();
+
+    const LightSources& sources_;
+    UniformEmission uniform_;
+    Portals portals_;
+    double defensive_;
+    bool use_uniform_only_ = false;
+    Distribution1D source_choice_;    // sky, sun, surfaces through the portals
+    Distribution1D sky_cells_;        // W_ij = Σ_t S_t ∫_cell |v·n_t| g(v) dω
+    std::vector<double> cell_bound_;  // M_ij >= A(v) g(v) over the cell
+    std::vector<char> cell_cut_;      // some portal plane cuts the cell: W_ij by quadrature
+    std::vector<std::string> warnings_;
+};
+
+}  // namespace fenestra

@@ -1,0 +1,238 @@
+#include "emission/portals.h"
+
+extern "C" {
+#include <libqhull_r/qhull_ra.h>
+}
+
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <map>
+#include <numeric>
+#include <stdexcept>
+
+#include "math/frame.h"
+#include "math/sampling.h"
+
+namespace fenestra {
+namespace {
+
+// Union-find over triangles that share a (welded) vertex: the connected groups of openings.
+class Groups {
+  public:
+    explicit Groups(std::size_t n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), 0); }
+    std::size_t find(std::size_t i) {
+        while (parent_[i] != i) i = parent_[i] = parent_[parent_[i]];
+        return i;
+    }
+    void join(std::size_t a, std::size_t b) { parent_[find(a)] = find(b); }
+
+  private:
+    std::vector<std::size_t> parent_;
+};
+
+PortalTriangle make_triangle(Vec3 a, Vec3 b, Vec3 c) {
+    Vec3 n = cross(b - a, c - a);
+    double len = length(n);
+    return {a, b, c, len > 0 ? n / len : Vec3{0, 0, 1}, 0.5 * len};
+}
+
+// Runs qhull ("Qt": triangulated output) on points of dimension `dim`; returns, per facet, the
+// indices of its vertices, or an empty list when qhull refuses (flat or degenerate input).
+std::vector<std::vector<int>> qhull_facets(const std::vector<double>& coords, int dim) {
+    std::vector<std::vector<int>> facets;
+    std::FILE* errors = std::fopen("/dev/null", "w");
+    qhT qh_storage;
+    qhT* qh = &qh_storage;
+    QHULL_LIB_CHECK
+    qh_zero(qh, errors);
+    std::vector<double> points(coords);
+    char options[] = "qhull Qt";
+    int exit_code = qh_new_qhull(qh, dim, static_cast<int>(points.size() / dim), points.data(),
+                                 False, options, nullptr, errors);
+    if (exit_code == 0) {
+        facetT* facet;
+        FORALLfacets {
+            std::vector<int> ids;
+            vertexT *vertex, **vertexp;
+            FOREACHvertex_(facet->vertices) ids.push_back(qh_pointid(qh, vertex->point));
+            facets.push_back(ids);
+        }
+    }
+    qh_freeqhull(qh, !qh_ALL);
+    int curlong, totlong;
+    qh_memfreeshort(qh, &curlong, &totlong);
+    if (errors) std::fclose(errors);
+    return facets;
+}
+
+// Counts distinct portal triangles along a ray; hits are rejected so traversal visits all.
+struct CountingContext {
+    RTCIntersectContext context;
+    std::array<unsigned, 16> seen;
+    int count = 0;
+};
+
+void count_hit(const RTCFilterFunctionNArguments* args) {
+    auto* ctx = reinterpret_cast<CountingContext*>(args->context);
+    unsigned prim = RTCHitN_primID(args->hit, args->N, 0);
+    bool known = std::find(ctx->seen.begin(), ctx->seen.begin() + std::min(ctx->count, 16), prim) !=
+                 ctx->seen.begin() + std::min(ctx->count, 16);
+    if (!known) {
+        if (ctx->count < 16) ctx->seen[ctx->count] = prim;
+        ++ctx->count;
+    }
+    args->valid[0] = 0;
+}
+
+}  // namespace
+
+Portals::Portals(const Scene& scene) {
+    std::vector<uint32_t> openings;
+    for (uint32_t t = 0; t < scene.triangle_count(); ++t) {
+        const int32_t tag = scene.portal_tag(t);
+        if (tag == static_cast<int32_t>(PortalTag::Window) ||
+            tag == static_cast<int32_t>(PortalTag::Door))
+            triangles_.push_back(
+                make_triangle(scene.vertex(t, 0), scene.vertex(t, 1), scene.vertex(t, 2)));
+        else if (tag == static_cast<int32_t>(PortalTag::Opening))
+            openings.push_back(t);
+    }
+    if (!openings.empty()) add_opening_hulls(scene, openings);
+    for (const auto& p : triangles_) total_area_ += p.area;
+    if (triangles_.empty()) return;
+
+    device_.reset(rtcNewDevice(nullptr));
+    rtc_scene_.reset(rtcNewScene(device_.get()));
+    RTCGeometry geom = rtcNewGeometry(device_.get(), RTC_GEOMETRY_TYPE_TRIANGLE);
+    auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0,
+                                                           RTC_FORMAT_FLOAT3, 3 * sizeof(float),
+                                                           3 * triangles_.size()));
+    auto* ib = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
+        geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), triangles_.size()));
+    for (std::size_t t = 0; t < triangles_.size(); ++t) {
+        const PortalTriangle& p = triangles_[t];
+        const Vec3 corners[3] = {p.a, p.b, p.c};
+        for (int k = 0; k < 3; ++k) {
+            vb[9 * t + 3 * k] = static_cast<float>(corners[k].x);
+            vb[9 * t + 3 * k + 1] = static_cast<float>(corners[k].y);
+            vb[9 * t + 3 * k + 2] = static_cast<float>(corners[k].z);
+            ib[3 * t + k] = static_cast<uint32_t>(3 * t + k);
+        }
+    }
+    rtcSetGeometryIntersectFilterFunction(geom, count_hit);
+    rtcCommitGeometry(geom);
+    rtcAttachGeometry(rtc_scene_.get(), geom);
+    rtcReleaseGeometry(geom);
+    rtcCommitScene(rtc_scene_.get());
+}
+
+void Portals::add_opening_hulls(const Scene& scene, const std::vector<uint32_t>& openings) {
+    // Weld corners by position: separate meshes of one frame still form one group.
+    std::map<std::array<double, 3>, std::size_t> welded;
+    std::vector<std::array<std::size_t, 3>> corners(openings.size());
+    std::vector<Vec3> positions;
+    for (std::size_t i = 0; i < openings.size(); ++i)
+        for (int k = 0; k < 3; ++k) {
+            Vec3 p = scene.vertex(openings[i], k);
+            auto [it, inserted] = welded.try_emplace({p.x, p.y, p.z}, positions.size());
+            if (inserted) positions.push_back(p);
+            corners[i][k] = it->second;
+        }
+    Groups vertex_groups(positions.size());
+    for (const auto& c : corners) {
+        vertex_groups.join(c[0], c[1]);
+        vertex_groups.join(c[1], c[2]);
+    }
+    std::map<std::size_t, std::vector<std::size_t>> group_vertices;
+    for (std::size_t v = 0; v < positions.size(); ++v)
+        group_vertices[vertex_groups.find(v)].push_back(v);
+    std::map<std::size_t, Vec3> group_normal;  // of any one face, for a flat group's plane
+    for (std::size_t i = 0; i < openings.size(); ++i)
+        group_normal.try_emplace(vertex_groups.find(corners[i][0]), scene.normal(openings[i]));
+
+    for (const auto& [root, members] : group_vertices) {
+        std::vector<Vec3> pts;
+        std::vector<double> coords;
+        for (std::size_t v : members) {
+            pts.push_back(positions[v]);
+            coords.insert(coords.end(), {positions[v].x, positions[v].y, positions[v].z});
+        }
+        const std::size_t before = triangles_.size();
+        for (const auto& f : qhull_facets(coords, 3))
+            if (f.size() == 3) triangles_.push_back(make_triangle(pts[f[0]], pts[f[1]], pts[f[2]]));
+        if (triangles_.size() == before) {
+            // qhull refuses a flat frame: the aperture is then the convex polygon the frame
+            // spans in its own plane, fanned into triangles.
+            const Frame plane(group_normal.at(root));
+            std::vector<double> flat;
+            for (Vec3 p : pts)
+                flat.insert(flat.end(), {dot(p - pts[0], plane.s), dot(p - pts[0], plane.t)});
+            std::vector<int> hull;
+            for (const auto& edge : qhull_facets(flat, 2))
+                hull.insert(hull.end(), edge.begin(), edge.end());
+            std::sort(hull.begin(), hull.end());
+            hull.erase(std::unique(hull.begin(), hull.end()), hull.end());
+            double cx = 0, cy = 0;
+            for (int h : hull) {
+                cx += flat[2 * h] / hull.size();
+                cy += flat[2 * h + 1] / hull.size();
+            }
+            std::sort(hull.begin(), hull.end(), [&](int a, int b) {
+                return std::atan2(flat[2 * a + 1] - cy, flat[2 * a] - cx) <
+                       std::atan2(flat[2 * b + 1] - cy, flat[2 * b] - cx);
+            });
+            for (std::size_t k = 1; k + 1 < hull.size(); ++k)
+                triangles_.push_back(make_triangle(pts[hull[0]], pts[hull[k]], pts[hull[k + 1]]));
+        }
+        if (triangles_.size() == before)
+            warnings_.push_back(
+                "an opening group of " + std::to_string(pts.size()) +
+                " vertices has no convex hull (degenerate); it is not used as a portal");
+    }
+}
+
+double Portals::projected_area(Vec3 v) const {
+    double a = 0;
+    for (const auto& p : triangles_) a += p.area * std::abs(dot(v, p.normal));
+    return a;
+}
+
+std::size_t Portals::choose_triangle(Vec3 v, double a_of_v, double u) const {
+    double target = u * a_of_v, sum = 0;
+    std::size_t last = 0;
+    for (std::size_t t = 0; t < triangles_.size(); ++t) {
+        double w = triangles_[t].area * std::abs(dot(v, triangles_[t].normal));
+        if (w <= 0) continue;
+        last = t;
+        sum += w;
+        if (target < sum) return t;
+    }
+    return last;
+}
+
+Vec3 Portals::sample_point(std::size_t t, double u1, double u2) const {
+    const PortalTriangle& p = triangles_[t];
+    Vec3 b = sample_triangle(u1, u2);
+    return p.a * b.x + p.b * b.y + p.c * b.z;
+}
+
+int Portals::crossings(Vec3 origin, Vec3 direction) const {
+    CountingContext ctx;
+    rtcInitIntersectContext(&ctx.context);
+    RTCRayHit rh{};
+    rh.ray.org_x = static_cast<float>(origin.x);
+    rh.ray.org_y = static_cast<float>(origin.y);
+    rh.ray.org_z = static_cast<float>(origin.z);
+    rh.ray.dir_x = static_cast<float>(direction.x);
+    rh.ray.dir_y = static_cast<float>(direction.y);
+    rh.ray.dir_z = static_cast<float>(direction.z);
+    rh.ray.tnear = 0;
+    rh.ray.tfar = std::numeric_limits<float>::infinity();
+    rh.ray.mask = 0xFFFFFFFF;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(rtc_scene_.get(), &ctx.context, &rh);
+    return ctx.count;
+}
+
+}  // namespace fenestra

@@ -1,0 +1,52 @@
+#pragma once
+// The openings light is sent through (Algorithm 1 of METHOD.md): window and door faces as they
+// are, and each connected group of opening faces replaced by the triangles of its convex hull.
+#include <embree3/rtcore.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "math/rng.h"
+#include "scene/embree_handles.h"
+#include "scene/scene.h"
+
+namespace fenestra {
+
+struct PortalTriangle {
+    Vec3 a, b, c, normal;  // unit normal
+    double area = 0;
+};
+
+class Portals {
+  public:
+    explicit Portals(const Scene& scene);
+    Portals(const Portals&) = delete;
+    Portals& operator=(const Portals&) = delete;
+
+    bool empty() const { return triangles_.empty(); }
+    const std::vector<PortalTriangle>& triangles() const { return triangles_; }
+    const std::vector<std::string>& warnings() const { return warnings_; }
+    double total_area() const { return total_area_; }
+
+    // A(v) = Σ_t S_t |v·n_t|: the portals' projected area seen from direction v.
+    double projected_area(Vec3 v) const;
+    // A triangle with probability S_t |v·n_t| / A(v) (equation 1), from one uniform number;
+    // `a_of_v` is projected_area(v).
+    std::size_t choose_triangle(Vec3 v, double a_of_v, double u) const;
+    // A point uniform on triangle t.
+    Vec3 sample_point(std::size_t t, double u1, double u2) const;
+    // N(x, v): how many portal triangles the line through `origin` along `direction` crosses.
+    int crossings(Vec3 origin, Vec3 direction) const;
+
+  private:
+    void add_opening_hulls(const Scene& scene, const std::vector<uint32_t>& opening_triangles);
+
+    std::vector<PortalTriangle> triangles_;
+    std::vector<std::string> warnings_;
+    double total_area_ = 0;
+    EmbreeDevice device_;
+    EmbreeScene rtc_scene_;  // the portal triangles alone, for counting crossings
+};
+
+}  // namespace fenestra
