@@ -9,21 +9,43 @@ import argparse
 import json
 import pathlib
 import subprocess
+import sys
 
 from perf_doc import ROOT, update_section
 
 SCENES = ["scenes/daylit_room/daylit_room.fenestra.json"]
+RESULTS = ROOT / "bench" / "results"
+
+
+def furnished_room() -> str:
+    """The daylit room with 10 dense icospheres standing in for furniture (~205k triangles),
+    closer to the triangle counts of real models; written to bench/results (too big to commit)."""
+    sys.path.insert(0, str(ROOT / "scenes" / "daylit_room"))
+    sys.path.insert(0, str(ROOT / "python_addon"))
+    import fenestra as fx
+    from fenestra.geometry import icosphere
+    from make_daylit_room import build
+
+    scene = build()
+    for i in range(10):
+        x, y = 0.8 + 0.85 * (i % 5), 1.2 + 1.6 * (i // 5)
+        scene.add_mesh(*icosphere((x, y, 0.4), 0.35, 5), material=fx.Diffuse(0.5), name=f"blob{i}")
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    path = RESULTS / "furnished_room.fenestra.json"
+    scene.save(str(path))
+    return str(path.relative_to(ROOT))
 
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__)
     p.add_argument("--threads", type=int, default=0)
     p.add_argument("--passes", type=int, default=40)
-    p.add_argument("--scenes", nargs="*", default=SCENES)
+    p.add_argument("--scenes", nargs="*", default=None)
     args = p.parse_args()
+    scenes = args.scenes or [*SCENES, furnished_room()]
     binary = ROOT / "build" / "bench" / "bench_ray_throughput"
     rows = []
-    for scene in args.scenes:
+    for scene in scenes:
         out = subprocess.run([str(binary), str(ROOT / scene), str(args.threads), str(args.passes)],
                              check=True, capture_output=True, text=True).stdout
         r = json.loads(out)
@@ -37,7 +59,10 @@ def main() -> None:
         "Every ray a session traced in its passes (forward segments, shadow rays to camera and",
         "sensors, camera and sensor rays for direct light) is recorded, then replayed alone",
         "through `rtcIntersect1` / `rtcOccluded1` on a task arena of the same size. Each figure",
-        "is the best of 5 runs. Target: the engine at least 60% of raw Embree.",
+        "is the best of 5 runs. Target: the engine at least 60% of raw Embree. The daylit room",
+        "has ~200 triangles, so Embree's traversal is nearly free and the engine's per-ray",
+        "sampling and connection work dominate; the furnished room (~205k triangles) is closer",
+        "to a real model.",
         "",
         "| scene | threads | rays emitted | rays traced | engine | raw Embree | engine / raw |",
         "|---|---|---|---|---|---|---|",
