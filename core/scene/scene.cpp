@@ -45,6 +45,8 @@ Scene::Scene(const SceneDesc& desc)
     if (!device_) throw std::runtime_error("Embree device could not be created");
     rtc_scene_.reset(rtcNewScene(device_.get()));
     rtcSetSceneBuildQuality(rtc_scene_.get(), RTC_BUILD_QUALITY_HIGH);
+    // Watertight edges: a closed room must not leak light along a triangle's diagonal.
+    rtcSetSceneFlags(rtc_scene_.get(), RTC_SCENE_FLAG_ROBUST);
 
     RTCGeometry geom = rtcNewGeometry(device_.get(), RTC_GEOMETRY_TYPE_TRIANGLE);
     auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0,

@@ -82,3 +82,86 @@ def icosphere(center: Sequence[float], radius: float, subdivisions: int) -> Mesh
         faces = new_faces
     return (np.asarray(center, dtype=np.float64) + radius * np.asarray(v),
             np.asarray(faces, dtype=np.int64))
+
+
+def weld(mesh: Mesh, tolerance: float = 1e-9) -> Mesh:
+    """The same triangles with coincident vertices merged (positions snapped to a `tolerance`
+    grid), so faces that touch share vertex indices and form one connected group. Triangles that
+    collapse to fewer than three distinct vertices are dropped."""
+    vertices, triangles = mesh
+    keys = np.round(np.asarray(vertices, dtype=np.float64) / tolerance).astype(np.int64)
+    _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    inverse = inverse.reshape(-1)
+    tris = inverse[np.asarray(triangles, dtype=np.int64)]
+    keep = (tris[:, 0] != tris[:, 1]) & (tris[:, 1] != tris[:, 2]) & (tris[:, 0] != tris[:, 2])
+    return np.asarray(vertices, dtype=np.float64)[first], tris[keep]
+
+
+def slab(lo: Sequence[float], hi: Sequence[float], axis: int,
+         holes: Iterable[Hole] = ()) -> tuple[Mesh, list[Mesh]]:
+    """A solid wall: the axis-aligned box lo..hi pierced through its thickness (along world
+    `axis`, 0 = x or 1 = y) by rectangular holes. Holes are (a0, z0, a1, z1) in world
+    coordinates, a along the wall's length (y for axis 0, x for axis 1), z up, and must lie
+    strictly inside the wall's face. Returns (shell, reveals): the shell is the two faces with
+    the holes cut out plus the four edge faces; reveals[i] is hole i's sill, jambs and head,
+    welded into one connected mesh (what a user marks as the frame of an open aperture)."""
+    if axis not in (0, 1):
+        raise ValueError("slab axis must be 0 (x) or 1 (y)")
+    lo, hi = np.asarray(lo, dtype=np.float64), np.asarray(hi, dtype=np.float64)
+    ax_t, ax_a = axis, 1 - axis
+    holes = [tuple(map(float, h)) for h in holes]
+    for a0, z0, a1, z1 in holes:
+        if not (lo[ax_a] < a0 < a1 < hi[ax_a] and lo[2] < z0 < z1 < hi[2]):
+            raise ValueError(f"hole {(a0, z0, a1, z1)} is not strictly inside the wall face")
+
+    def point(a: float = 0.0, z: float = 0.0, t: float = 0.0) -> np.ndarray:
+        p = np.zeros(3)
+        p[ax_a], p[2], p[ax_t] = a, z, t
+        return p
+
+    vec = point  # an edge vector: the same mapping from (a, z, t) to world axes
+
+    la, lz, lt = hi[ax_a] - lo[ax_a], hi[2] - lo[2], hi[ax_t] - lo[ax_t]
+    local = [(a0 - lo[ax_a], z0 - lo[2], a1 - lo[ax_a], z1 - lo[2]) for a0, z0, a1, z1 in holes]
+    faces = [rectangle(point(lo[ax_a], lo[2], t), vec(a=la), vec(z=lz), holes=local)
+             for t in (lo[ax_t], hi[ax_t])]
+    faces += [rectangle(point(a, lo[2], lo[ax_t]), vec(t=lt), vec(z=lz))
+              for a in (lo[ax_a], hi[ax_a])]
+    faces += [rectangle(point(lo[ax_a], z, lo[ax_t]), vec(a=la), vec(t=lt))
+              for z in (lo[2], hi[2])]
+    reveals = []
+    for a0, z0, a1, z1 in holes:
+        reveals.append(weld(merge(
+            *[rectangle(point(a0, z, lo[ax_t]), vec(a=a1 - a0), vec(t=lt)) for z in (z0, z1)],
+            *[rectangle(point(a, z0, lo[ax_t]), vec(z=z1 - z0), vec(t=lt)) for a in (a0, a1)])))
+    return merge(*faces), reveals
+
+
+def raycast(vertices: np.ndarray, triangles: np.ndarray, origins: np.ndarray,
+            directions: np.ndarray, t_min: float = 1e-9) -> tuple[np.ndarray, np.ndarray]:
+    """First hit of each ray against the triangles (brute force, for checking small scenes by
+    script): returns (t (R,) with inf for a miss, triangle index (R,) with -1 for a miss)."""
+    v = np.asarray(vertices, dtype=np.float64)
+    tri = np.asarray(triangles, dtype=np.int64)
+    o = np.atleast_2d(np.asarray(origins, dtype=np.float64))
+    d = np.atleast_2d(np.asarray(directions, dtype=np.float64))
+    p0, e1, e2 = v[tri[:, 0]], v[tri[:, 1]] - v[tri[:, 0]], v[tri[:, 2]] - v[tri[:, 0]]
+    best_t = np.full(len(o), np.inf)
+    best_i = np.full(len(o), -1, dtype=np.int64)
+    for start in range(0, len(o), 256):  # Moller-Trumbore, rays x triangles per chunk
+        oo, dd = o[start:start + 256, None, :], d[start:start + 256, None, :]
+        pvec = np.cross(dd, e2[None])
+        det = np.einsum("rtk,tk->rt", pvec, e1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            inv = 1.0 / det
+            s = oo - p0[None]
+            u = np.einsum("rtk,rtk->rt", s, pvec) * inv
+            q = np.cross(s, e1[None])
+            w = np.einsum("rtk,rtk->rt", dd, q) * inv
+            t = np.einsum("rtk,tk->rt", q, e2) * inv
+            hit = (np.abs(det) > 1e-14) & (u >= 0) & (w >= 0) & (u + w <= 1) & (t > t_min)
+        t = np.where(hit, t, np.inf)
+        i = np.argmin(t, axis=1)
+        best_t[start:start + 256] = t[np.arange(len(i)), i]
+        best_i[start:start + 256] = np.where(np.isfinite(best_t[start:start + 256]), i, -1)
+    return best_t, best_i

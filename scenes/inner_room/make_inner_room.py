@@ -1,0 +1,241 @@
+"""The article's "inner room" (METHOD.md): a windowless room lit only through the 2 cm gap under
+its closed door, beside a daylit outer room.
+
+Geometry (metres; +x east, +y north, +z up; floor level z = 0; walls 0.2 m thick, solid boxes):
+
+- Outer room, interior x 0..6, y 0..5, z 0..3. A large glazed window in the south wall
+  (x 1..5, z 0.9..2.4, one pane of fx.Glass(1.52, 0.96) in the middle of the wall, y = -0.1)
+  and an open doorway without a leaf in the west wall (y 3.6..4.6, z 0..2.2).
+- Inner room, interior x 6.2..10.2, y 0..4, z 0..3, east of the outer room; the two share the
+  wall x 6..6.2. No windows. Its door (y 1.5..2.4, z 0..2.1) in the shared wall is closed by a
+  Diffuse leaf 4 cm thick (x 6.14..6.18, inset 2 cm from the inner room's face) whose bottom edge
+  is 2 cm above the threshold: the slot x 6.14..6.18, y 1.5..2.4, z 0..0.02 is the only way
+  into the inner room. Walls are boxes that overlap at the corners (same material where their
+  faces coincide) and run past the floor and roof slabs, so no seam is open.
+- Ground: a 30 x 30 m square at z = 0 with a hole exactly under the building's footprint.
+- Materials (Diffuse): walls 0.7, ceilings 0.8, floors 0.35, the door leaf and the lining of
+  the slot under it 0.5, ground 0.2.
+- Sky: CIE type 12 (clear), sun at 32 deg elevation, azimuth 225 deg (south-west),
+  E_hz(sky) = 15 klux, E_n(sun) = 70 klux.
+
+Light path. The sun enters through the south window heading north-east and lays its patch on
+the outer room's floor in front of the shared wall, partly up the wall and into the door's
+recess (`python3 make_inner_room.py` prints where). Light reflected in the outer room passes
+the slot under the leaf (it is too flat for the direct sun: at 32 deg the beam drops 3.5 cm over
+the slot's 4 cm depth, the slot is 2 cm high) and lights a fan of the inner room's floor
+in front of the door (most of it within half a metre) and a low band of the far walls.
+
+Camera (160 x 120): at (8.9, 0.5, 1.5) in the inner room, looking north-west to the right of the
+door: the door wall fills the left of the frame (the leaf, and the gap as a thin bright line
+where the camera sees the sunlit recess through it), the corner and the north wall the right.
+`scene.region` = (44, 74, 68, 86) is the floor just in front of the door's northern half
+(x 6.4..7.0, y 1.8..2.5), where most of the light through the gap lands; it does not include
+the gap itself. Sensors (normal +z): six in the inner room, four 5 cm above the floor and two
+at 0.8 m, then two in the outer room at 0.8 m (the second one in the sunbeam).
+
+Two files are written:
+
+- `inner_room.fenestra.json`: portal tags as a user marks the outer room's openings, the
+  article's "toward the outer door and window": the window pane is tagged 1 (window), and the
+  reveal of the open west doorway (threshold, both jambs and head, one connected group) is
+  tagged 3 (opening), so its convex hull is the doorway's box, whose inner and outer faces span
+  the aperture.
+- `inner_room_gap.fenestra.json`: the same scene, with the article's wrong marking "toward the
+  gap under the door" and nothing else tagged. The slot has no faces of its own, and an aperture
+  face must not block light, so the tagged faces are the four that line the slot: the threshold
+  strip under the leaf, the leaf's bottom face and the two 2 cm strips of the jambs beside them,
+  welded into one connected mesh of 8 triangles, tagged 3 (opening). Their corners are exactly
+  the slot's eight corners, so their convex hull is the slot's box: its two 0.9 x 0.02 m faces
+  x = 6.14 and x = 6.18 are the gap's apertures, and no other face is tagged.
+
+Usage: python3 make_inner_room.py [OUTPUT_DIR]   (default: this script's directory)
+"""
+from __future__ import annotations
+
+import pathlib
+import sys
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
+import _paths  # noqa: E402,F401
+
+import numpy as np  # noqa: E402
+
+import fenestra as fx  # noqa: E402
+from fenestra.geometry import box, merge, raycast, rectangle, slab, weld  # noqa: E402
+
+T = 0.2                              # wall thickness
+H = 3.0                              # interior height, both rooms
+Z_WALL = (-0.4, H + 0.3)             # walls run past the floor slab and the roof slab
+OUTER = (0.0, 0.0, 6.0, 5.0)         # interior x0, y0, x1, y1
+INNER = (6.2, 0.0, 10.2, 4.0)
+WINDOW = (1.0, 0.9, 5.0, 2.4)        # south wall: x0, z0, x1, z1
+WINDOW_PANE_Y = -0.1
+DOORWAY = (3.6, 0.0, 4.6, 2.2)       # west wall, open: y0, z0, y1, z1
+DOOR = (1.5, 0.0, 2.4, 2.1)          # shared wall x 6..6.2: y0, z0, y1, z1
+LEAF_X = (6.14, 6.18)                # leaf thickness, 2 cm in from the inner room's face
+GAP = 0.02                           # the leaf's bottom edge above the threshold
+GROUND = 30.0
+
+SUN_ELEVATION, SUN_AZIMUTH = 32.0, 225.0
+SKY_HORIZONTAL, SUN_NORMAL = 15000.0, 70000.0
+
+WALL, CEILING, FLOOR, LEAF, GROUND_RHO = 0.7, 0.8, 0.35, 0.5, 0.2
+
+CAMERA = dict(position=(8.9, 0.5, 1.5), look_at=(6.7, 2.9, 0.2), fov=65.0, width=160,
+              height=120)
+REGION = (44, 74, 68, 86)
+
+INNER_SENSORS = [(6.5, 1.95, 0.05), (7.0, 2.3, 0.05), (7.6, 1.6, 0.05), (8.5, 2.6, 0.05),
+                 (7.5, 3.0, 0.8), (9.2, 1.2, 0.8)]
+OUTER_SENSORS = [(3.0, 2.5, 0.8), (4.5, 1.5, 0.8)]
+
+
+def _tags(triangles: np.ndarray, tag: int) -> np.ndarray:
+    return np.full(len(triangles), tag, dtype=np.int32)
+
+
+def door_frame() -> tuple[tuple, tuple]:
+    """The interior door's reveal (jambs, head, threshold) without the faces that line the gap,
+    and those faces: the slot under the leaf, welded into one connected group."""
+    y0, z0, y1, z1 = DOOR
+    wx0, wx1 = OUTER[2], INNER[0]
+    lx0, lx1 = LEAF_X
+    slot = (lx0 - wx0, 0.0, lx1 - wx0, GAP)    # in each jamb's (x, z) from its corner
+    frame = merge(
+        rectangle((wx0, y0, z1), (wx1 - wx0, 0, 0), (0, y1 - y0, 0)),                    # head
+        rectangle((wx0, y0, z0), (wx1 - wx0, 0, 0), (0, y1 - y0, 0),                     # threshold
+                  holes=[(lx0 - wx0, 0.0, lx1 - wx0, y1 - y0)]),
+        *[rectangle((wx0, y, z0), (wx1 - wx0, 0, 0), (0, 0, z1 - z0), holes=[slot])      # jambs
+          for y in (y0, y1)])
+    lining = weld(merge(
+        rectangle((lx0, y0, z0), (lx1 - lx0, 0, 0), (0, y1 - y0, 0)),          # threshold strip
+        rectangle((lx0, y0, z0 + GAP), (lx1 - lx0, 0, 0), (0, y1 - y0, 0)),    # leaf's bottom
+        *[rectangle((lx0, y, z0), (lx1 - lx0, 0, 0), (0, 0, GAP)) for y in (y0, y1)]))
+    return frame, lining
+
+
+def leaf() -> tuple:
+    """The door leaf's box without its bottom face (that one lines the gap)."""
+    y0, _, y1, z1 = DOOR
+    lx0, lx1 = LEAF_X
+    v, t = box((lx0, y0, GAP), (lx1, y1, z1))
+    return v, t[2:]  # box(): the first two triangles are the bottom face
+
+
+def build(gap_tags: bool = False) -> fx.Scene:
+    """The scene; gap_tags=False tags the outer window and doorway, True only the door gap."""
+    scene = fx.Scene()
+    zlo, zhi = Z_WALL
+    ox0, oy0, ox1, oy1 = OUTER
+    ix0, iy0, ix1, iy1 = INNER
+
+    # Walls: solid slabs; those that end against another wall run 0.1 m into it.
+    south, (window_reveal,) = slab((ox0 - T, oy0 - T, zlo), (ix1 + T, oy0, zhi), 1,
+                                   holes=[WINDOW])
+    north_outer, _ = slab((ox0 - T, oy1, zlo), (ox1 + T, oy1 + T, zhi), 1)
+    west, (doorway,) = slab((ox0 - T, oy0 - 0.1, zlo), (ox0, oy1 + 0.1, zhi), 0, holes=[DOORWAY])
+    shared, _ = slab((ox1, oy0 - 0.1, zlo), (ix0, oy1 + 0.1, zhi), 0, holes=[DOOR])
+    north_inner, _ = slab((ix0 - 0.1, iy1, zlo), (ix1 + T, iy1 + T, zhi), 1)
+    east_inner, _ = slab((ix1, iy0 - 0.1, zlo), (ix1 + T, iy1 + 0.1, zhi), 0)
+    scene.add_mesh(*merge(south, north_outer, west, shared, north_inner, east_inner),
+                   material=fx.Diffuse(WALL), name="walls")
+    # The south window's reveal is plain wall; the west doorway's is the opening's frame.
+    scene.add_mesh(*window_reveal, material=fx.Diffuse(WALL), name="window_reveal")
+    scene.add_mesh(*doorway, material=fx.Diffuse(WALL),
+                   portal=_tags(doorway[1], 0 if gap_tags else 3), name="doorway_reveal")
+    frame, lining = door_frame()
+    scene.add_mesh(*frame, material=fx.Diffuse(WALL), name="door_frame")
+    scene.add_mesh(*lining, material=fx.Diffuse(LEAF),
+                   portal=_tags(lining[1], 3 if gap_tags else 0), name="door_gap_lining")
+    scene.add_mesh(*leaf(), material=fx.Diffuse(LEAF), name="door_leaf")
+
+    wx0, wz0, wx1, wz1 = WINDOW
+    pane = rectangle((wx0, WINDOW_PANE_Y, wz0), (wx1 - wx0, 0, 0), (0, 0, wz1 - wz0))
+    scene.add_mesh(*pane, material=fx.Glass(1.52, 0.96),
+                   portal=_tags(pane[1], 0 if gap_tags else 1), name="window")
+
+    # Floor and ceiling slabs fill each room's footprint exactly; the walls run past them.
+    for name, (x0, y0, x1, y1) in (("outer", OUTER), ("inner", INNER)):
+        scene.add_mesh(*box((x0, y0, -0.3), (x1, y1, 0.0)), material=fx.Diffuse(FLOOR),
+                       name=f"floor_{name}")
+        scene.add_mesh(*box((x0, y0, H), (x1, y1, H + 0.2)), material=fx.Diffuse(CEILING),
+                       name=f"ceiling_{name}")
+    # The threshold of the shared wall's door is the wall's own slab below it (door_frame).
+
+    # Ground at floor level, with a hole exactly under the walls' outer footprint.
+    gx0 = 0.5 * (ox0 - T + ix1 + T) - GROUND / 2
+    gy0 = 0.5 * (oy0 - T + oy1 + T) - GROUND / 2
+    footprint = [(ox0 - T - gx0, oy0 - T - gy0, ox1 + T - gx0, oy1 + T - gy0),
+                 (ix0 - gx0, iy0 - T - gy0, ix1 + T - gx0, iy1 + T - gy0)]
+    scene.add_mesh(*rectangle((gx0, gy0, 0.0), (GROUND, 0, 0), (0, GROUND, 0), holes=footprint),
+                   material=fx.Diffuse(GROUND_RHO), name="ground")
+
+    scene.sky = fx.Sky.cie(12, SUN_ELEVATION, SUN_AZIMUTH, horizontal_illuminance=SKY_HORIZONTAL)
+    scene.sun = fx.Sun(SUN_ELEVATION, SUN_AZIMUTH, SUN_NORMAL)
+    scene.camera = fx.Camera(**CAMERA)
+    points = np.array(INNER_SENSORS + OUTER_SENSORS, dtype=np.float64)
+    scene.sensors = fx.Sensors(points, np.tile([0.0, 0.0, 1.0], (len(points), 1)))
+    scene.region = REGION
+    return scene
+
+
+def inner_sensor_indices() -> list[int]:
+    return list(range(len(INNER_SENSORS)))
+
+
+def sun_vector() -> np.ndarray:
+    """From the scene toward the sun (DESIGN.md: azimuth clockwise from north)."""
+    e, a = np.radians(SUN_ELEVATION), np.radians(SUN_AZIMUTH)
+    return np.array([np.cos(e) * np.sin(a), np.cos(e) * np.cos(a), np.sin(e)])
+
+
+def sun_patch(scene: fx.Scene, n: int = 40) -> dict[str, np.ndarray]:
+    """Where the sunbeam through the window lands: trace parallel rays aimed at a grid on the
+    pane (glass ignored) and return the first-hit points per mesh name."""
+    v = sun_vector()
+    wx0, wz0, wx1, wz1 = WINDOW
+    s, t = np.meshgrid(np.linspace(0.01, 0.99, n), np.linspace(0.01, 0.99, n))
+    targets = np.column_stack([wx0 + s.ravel() * (wx1 - wx0), np.full(s.size, WINDOW_PANE_Y),
+                               wz0 + t.ravel() * (wz1 - wz0)])
+    origins = targets + 60.0 * v
+    names = np.empty(scene.triangle_count, dtype=object)
+    for name, first, count in scene.meshes:
+        names[first:first + count] = name
+    opaque = names != "window"
+    tri_index = np.flatnonzero(opaque)
+    tt, hit = raycast(scene.vertices, scene.triangles[opaque], origins,
+                      np.tile(-v, (len(origins), 1)))
+    through = (hit >= 0) & (tt > 60.0)  # not blocked before the pane
+    points = origins + tt[:, None] * -v
+    out: dict[str, np.ndarray] = {}
+    for name in np.unique(names[tri_index[hit[through]]]):
+        sel = through.copy()
+        sel[through] = names[tri_index[hit[through]]] == name
+        out[str(name)] = points[sel]
+    out["_blocked_fraction"] = np.array([1.0 - through.mean()])
+    return out
+
+
+def main(argv: list[str]) -> int:
+    out_dir = pathlib.Path(argv[1]) if len(argv) > 1 else pathlib.Path(__file__).parent
+    out_dir.mkdir(parents=True, exist_ok=True)
+    for stem, gap in (("inner_room", False), ("inner_room_gap", True)):
+        path = out_dir / f"{stem}.fenestra.json"
+        scene = build(gap_tags=gap)
+        scene.save(str(path))
+        tags = np.bincount(scene.portal_tags, minlength=4)
+        print(f"wrote {path}: {scene.triangle_count} triangles, tags 1/2/3 = {tags[1:].tolist()}")
+    patch = sun_patch(build())
+    print(f"sun patch (elevation {SUN_ELEVATION} deg, azimuth {SUN_AZIMUTH} deg) through the "
+          f"window; {100 * patch.pop('_blocked_fraction')[0]:.0f}% of the pane is shaded by "
+          "its reveal:")
+    total = sum(len(p) for p in patch.values())
+    for name, p in sorted(patch.items(), key=lambda kv: -len(kv[1])):
+        lo, hi = p.min(axis=0), p.max(axis=0)
+        print(f"  {name:16s} {100 * len(p) / total:5.1f}%  x {lo[0]:.2f}..{hi[0]:.2f}  "
+              f"y {lo[1]:.2f}..{hi[1]:.2f}  z {lo[2]:.2f}..{hi[2]:.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
