@@ -14,6 +14,8 @@ add_library(fenestra_core STATIC
   emission/uniform_emission.cpp
   emission/portals.cpp
   emission/portal_emission.cpp
+  emission/position_tree.cpp
+  emission/adaptive_emission.cpp
   emission/emission_factory.cpp
   transport/light_tracer.cpp
   transport/direct_light.cpp

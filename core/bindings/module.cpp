@@ -408,6 +408,9 @@ PYBIND11_MODULE(_core, m) {
                  d["threads"] = st.threads;
                  d["emission"] = st.emission;
                  d["warnings"] = st.warnings;
+                 py::dict state;
+                 for (const auto& [k, v] : st.emission_state) state[k.c_str()] = v;
+                 d["emission_state"] = state;
                  return d;
              })
         .def(

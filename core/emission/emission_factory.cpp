@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "emission/adaptive_emission.h"
 #include "emission/portal_emission.h"
 #include "emission/uniform_emission.h"
 
@@ -17,7 +18,11 @@ std::unique_ptr<EmissionStrategy> make_emission(const std::string& name,
     if (name == "portal")
         return std::make_unique<PortalEmission>(
             sources, defensive.value_or(PortalEmission::kDefaultDefensive));
-    if (name == "adaptive" || name == "portal+adaptive")
+    if (name == "adaptive")
+        return std::make_unique<AdaptiveEmission>(
+            sources, defensive.value_or(AdaptiveEmission::kDefaultDefensive),
+            AdaptiveEmission::Settings{});
+    if (name == "portal+adaptive")
         throw std::invalid_argument("emission '" + name +
                                     "' is not available in this version yet; use 'uniform'");
     throw std::invalid_argument("unknown emission '" + name +

@@ -4,6 +4,7 @@
 // ray (so strategies can be mixed), and learns from per-ray feedback.
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "emission/emitted_ray.h"
@@ -25,6 +26,8 @@ class EmissionStrategy {
     // Between passes, with no tracing under way: rebuild whatever was learned.
     virtual void end_pass() {}
     virtual std::vector<std::string> warnings() const { return {}; }
+    // What the strategy has learned, for stats(): named numbers.
+    virtual std::vector<std::pair<std::string, double>> state() const { return {}; }
 };
 
 }  // namespace fenestra

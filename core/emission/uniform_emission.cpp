@@ -7,7 +7,10 @@ UniformEmission::UniformEmission(const LightSources& sources)
       source_choice_({sources.sky_flux(), sources.sun_flux(), sources.surface_flux()}) {}
 
 EmittedRay UniformEmission::sample(Rng& rng) const {
-    const auto source = static_cast<Source>(source_choice_.sample(rng.uniform()));
+    return sample_source(static_cast<Source>(source_choice_.sample(rng.uniform())), rng);
+}
+
+EmittedRay UniformEmission::sample_source(Source source, Rng& rng) const {
     if (source == Source::Surface) return sources_.sample_surface(rng, source_choice_.pmf(2));
     EmittedRay ray;
     ray.source = source;

@@ -13,6 +13,11 @@ class UniformEmission : public EmissionStrategy {
     std::string name() const override { return "uniform"; }
     EmittedRay sample(Rng& rng) const override;
     double density(const EmittedRay& ray) const override;
+    // One source's own sampling, for strategies that mix with this one per source.
+    EmittedRay sample_source(Source source, Rng& rng) const;
+    double source_probability(Source source) const {
+        return source_choice_.pmf(static_cast<std::size_t>(source));
+    }
 
   private:
     const LightSources& sources_;

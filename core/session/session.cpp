@@ -113,10 +113,11 @@ bool Session::run_pass(const std::function<bool()>& stop) {
                         }
                         EmittedRay ray = strategy_->sample(rng);
                         tracer_.trace(ray, rng, scratch);
-                        double sum_sq = scratch.fold_into(tally);
-                        double g_over_p = ray.flux_luminance();
-                        if (sum_sq > 0 && g_over_p > 0)
-                            strategy_->feedback(ray, sum_sq / (g_over_p * g_over_p));
+                        const double sum_sq = scratch.fold_into(tally);
+                        const double g_over_p = ray.flux_luminance();
+                        // Every ray, zero or not: learned means count the rays that missed.
+                        strategy_->feedback(ray,
+                                            g_over_p > 0 ? sum_sq / (g_over_p * g_over_p) : 0.0);
                     }
                 }
             },
@@ -248,6 +249,7 @@ SessionStats Session::stats() const {
     s.useful_fraction_per_pass = useful_per_pass_;
     s.warnings = warnings_;
     for (const auto& w : strategy_->warnings()) s.warnings.push_back(w);
+    s.emission_state = strategy_->state();
     return s;
 }
 

@@ -41,6 +41,7 @@ struct SessionStats {
     std::string emission;
     std::vector<double> useful_fraction_per_pass;
     std::vector<std::string> warnings;
+    std::vector<std::pair<std::string, double>> emission_state;  // what the strategy learned
 };
 
 class Session {

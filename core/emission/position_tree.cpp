@@ -1,0 +1,53 @@
+#include "emission/position_tree.h"
+
+namespace fenestra {
+
+PositionTree::PositionTree(int initial_depth) {
+    nodes_.push_back({});
+    nodes_[0].leaf = 0;
+    leaves_.push_back({-1.0, -1.0, 2.0, 0});
+    leaf_node_.push_back(0);
+    for (int d = 0; d < initial_depth; ++d) {
+        const int n = leaf_count();
+        for (int i = 0; i < n; ++i)
+            if (leaves_[i].depth == d) split(i);
+    }
+}
+
+int PositionTree::find(double x, double y) const {
+    if (!(x >= -1 && x < 1 && y >= -1 && y < 1)) return -1;
+    int node = 0;
+    double x0 = -1, y0 = -1, size = 2;
+    while (nodes_[node].child >= 0) {
+        size *= 0.5;
+        const int right = x >= x0 + size, up = y >= y0 + size;
+        x0 += right * size;
+        y0 += up * size;
+        node = nodes_[node].child + right + 2 * up;
+    }
+    return nodes_[node].leaf;
+}
+
+void PositionTree::split(int i) {
+    const Leaf parent = leaves_[i];
+    const int node = leaf_node_[i];
+    const int first = static_cast<int>(nodes_.size());
+    nodes_[node].child = first;
+    nodes_[node].leaf = -1;
+    const double half = parent.size / 2;
+    for (int k = 0; k < 4; ++k) {
+        const int right = k & 1, up = k >> 1;
+        const Leaf child{parent.x0 + right * half, parent.y0 + up * half, half, parent.depth + 1};
+        const int index = k == 0 ? i : static_cast<int>(leaves_.size());
+        if (k == 0) {
+            leaves_[i] = child;
+            leaf_node_[i] = first;
+        } else {
+            leaves_.push_back(child);
+            leaf_node_.push_back(first + k);
+        }
+        nodes_.push_back({-1, index});
+    }
+}
+
+}  // namespace fenestra

@@ -1,0 +1,38 @@
+#pragma once
+// A quadtree over the square [-1, 1]² of ray positions across a direction (in units of the
+// disk radius), refined where learned importance concentrates, as in practical path guiding:
+// a 2 cm gap in a 40 m scene is 11 levels down.
+#include <cstdint>
+#include <vector>
+
+namespace fenestra {
+
+class PositionTree {
+  public:
+    struct Leaf {
+        double x0, y0, size;  // lower corner and side in the square's units
+        int depth;
+    };
+
+    explicit PositionTree(int initial_depth);
+    int leaf_count() const { return static_cast<int>(leaves_.size()); }
+    const Leaf& leaf(int i) const { return leaves_[i]; }
+    // The leaf holding (x, y) in [-1, 1]²; -1 outside.
+    int find(double x, double y) const;
+    // Splits leaf i into four; the new leaves are i (lower left) and three appended at the end.
+    void split(int i);
+    std::size_t bytes() const {
+        return nodes_.capacity() * sizeof(Node) + leaves_.capacity() * sizeof(Leaf);
+    }
+
+  private:
+    struct Node {
+        int32_t child = -1;  // first of four consecutive children, or -1 for a leaf
+        int32_t leaf = -1;
+    };
+    std::vector<Node> nodes_;
+    std::vector<Leaf> leaves_;
+    std::vector<int32_t> leaf_node_;  // node of each leaf
+};
+
+}  // namespace fenestra
