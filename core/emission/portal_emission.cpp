@@ -69,8 +69,7 @@ void PortalEmission::build_sky_table() {
                 w += p.area * std::abs(dot(flux_vector, p.normal));  // one side: |F·n|
             } else {
                 cell_cut_[c] = 1;
-                const Vec3 n = p.normal;
-                w += p.area * sky.integrate_cell(c, [n](Vec3 v) { return std::abs(dot(v, n)); });
+                w += p.area * sky.cell_flux_through(c, p.normal);
             }
         }
         weights[c] = w;
@@ -91,10 +90,12 @@ PortalEmission::Proposal PortalEmission::propose_through_portals(Rng& rng) const
     if (source == Source::Sky) {
         const Sky& sky = *sources_.sky();
         const int cell = static_cast<int>(sky_cells_.sample(rng.uniform()));
-        const Sky::Direction d = sky.sample_in_cell(cell, rng.uniform(), rng.uniform());
-        // Rejection inside the cell realises density (3) ∝ A(v) g(v) exactly.
-        if (rng.uniform() * cell_bound_[cell] >= portals_.projected_area(d.v) * d.luminance)
-            return proposal;
+        // Rejection inside the cell, repeated until accepted, realises density (3) ∝ A(v) g(v);
+        // with the cell chosen by W (2), the direction density is A(v) g(v) / ΣW.
+        Sky::Direction d;
+        do {
+            d = sky.sample_in_cell(cell, rng.uniform(), rng.uniform());
+        } while (rng.uniform() * cell_bound_[cell] >= portals_.projected_area(d.v) * d.luminance);
         v = d.v;
         ray.cell = static_cast<uint32_t>(cell);
         ray.radiance = Rgb(d.luminance);
@@ -109,10 +110,11 @@ PortalEmission::Proposal PortalEmission::propose_through_portals(Rng& rng) const
     // casts its shadow.
     ray.origin = x + v * (dot(sources_.scene().center() - x, v) + 2 * sources_.disk_radius());
     ray.direction = -v;
-    // A line through N portal triangles was proposed N times over. (N = 0 is a numerical
-    // miss at a shared edge of the triangle it was drawn on.)
-    proposal.crossings = std::max(1, portals_.crossings(ray.origin, ray.direction));
-    if (rng.uniform() * proposal.crossings >= 1.0) ray.radiance = Rgb();
+    // A line through N portal triangles was proposed N times over. N = 0 is a numerical miss
+    // at the edge of the triangle it was drawn on: density() gives it no portal density, so
+    // it is rejected too.
+    proposal.crossings = portals_.crossings(ray.origin, ray.direction);
+    if (proposal.crossings == 0 || rng.uniform() * proposal.crossings >= 1.0) ray.radiance = Rgb();
     return proposal;
 }
 
@@ -124,9 +126,8 @@ double PortalEmission::portal_density(const EmittedRay& ray, int crossings) cons
         const Sky& sky = *sources_.sky();
         const int cell = sky.cell_of(v);
         if (cell < 0 || sky_cells_.pmf(cell) == 0) return 0.0;
-        // Cell, then uniform in it with acceptance A g / M, then triangle and point (1/A).
-        return source_choice_.pmf(0) * sky_cells_.pmf(cell) * ray.radiance.luminance() /
-               (sky.cell_solid_angle(cell) * cell_bound_[cell]);
+        // Direction A(v) g(v) / ΣW, then triangle and point 1 / A(v); overlaps accepted 1/N.
+        return source_choice_.pmf(0) * ray.radiance.luminance() / sky_cells_.total();
     }
     const Sun& sun = *sources_.sun();
     const double a_of_v = portals_.projected_area(v);

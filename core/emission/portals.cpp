@@ -102,6 +102,7 @@ Portals::Portals(const Scene& scene) {
     for (const auto& p : triangles_) total_area_ += p.area;
     if (triangles_.empty()) return;
 
+    origin_ = scene.center();
     device_.reset(rtcNewDevice(nullptr));
     rtc_scene_.reset(rtcNewScene(device_.get()));
     RTCGeometry geom = rtcNewGeometry(device_.get(), RTC_GEOMETRY_TYPE_TRIANGLE);
@@ -112,7 +113,7 @@ Portals::Portals(const Scene& scene) {
         geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), triangles_.size()));
     for (std::size_t t = 0; t < triangles_.size(); ++t) {
         const PortalTriangle& p = triangles_[t];
-        const Vec3 corners[3] = {p.a, p.b, p.c};
+        const Vec3 corners[3] = {p.a - origin_, p.b - origin_, p.c - origin_};
         for (int k = 0; k < 3; ++k) {
             vb[9 * t + 3 * k] = static_cast<float>(corners[k].x);
             vb[9 * t + 3 * k + 1] = static_cast<float>(corners[k].y);
@@ -217,7 +218,8 @@ Vec3 Portals::sample_point(std::size_t t, double u1, double u2) const {
     return p.a * b.x + p.b * b.y + p.c * b.z;
 }
 
-int Portals::crossings(Vec3 origin, Vec3 direction) const {
+int Portals::crossings(Vec3 ray_origin, Vec3 direction) const {
+    const Vec3 origin = ray_origin - origin_;
     CountingContext ctx;
     rtcInitIntersectContext(&ctx.context);
     RTCRayHit rh{};

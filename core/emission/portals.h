@@ -47,6 +47,7 @@ class Portals {
     double total_area_ = 0;
     EmbreeDevice device_;
     EmbreeScene rtc_scene_;  // the portal triangles alone, for counting crossings
+    Vec3 origin_;            // the Embree copy is stored relative to this, for float precision
 };
 
 }  // namespace fenestra

@@ -69,6 +69,10 @@ Session::~Session() = default;
 bool Session::run(int passes, double seconds) {
     cancel_requested_ = false;
     const auto start = Clock::now();
+    {
+        std::lock_guard<std::mutex> lock(results_mutex_);
+        run_start_ = start;
+    }
     const bool timed = seconds >= 0;
     if (passes < 0 && !timed) passes = 1;
     auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
@@ -88,6 +92,7 @@ bool Session::run(int passes, double seconds) {
     }
     std::lock_guard<std::mutex> lock(results_mutex_);
     seconds_ += elapsed();
+    run_start_.reset();
     return !cancelled;
 }
 
@@ -240,8 +245,10 @@ SessionStats Session::stats() const {
     SessionStats s;
     s.passes = passes_;
     s.rays_emitted = rays_;
+    // A run under way counts up to now, so a caller polling during run() sees live figures.
     s.seconds = seconds_;
-    s.rays_per_second = seconds_ > 0 ? rays_ / seconds_ : 0.0;
+    if (run_start_) s.seconds += std::chrono::duration<double>(Clock::now() - *run_start_).count();
+    s.rays_per_second = s.seconds > 0 ? rays_ / s.seconds : 0.0;
     uint64_t useful = forward_.useful;
     s.useful_fraction = rays_ ? static_cast<double>(useful) / rays_ : 0.0;
     s.threads = static_cast<int>(chunk_tallies_.size());

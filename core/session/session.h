@@ -5,6 +5,7 @@
 #include <tbb/task_arena.h>
 
 #include <atomic>
+#include <chrono>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -93,7 +94,8 @@ class Session {
     uint64_t rays_ = 0;
     int direct_samples_ = 0;
     int passes_ = 0;
-    double seconds_ = 0;
+    double seconds_ = 0;  // of finished runs
+    std::optional<std::chrono::steady_clock::time_point> run_start_;
     std::vector<double> useful_per_pass_;
     std::vector<std::string> warnings_;
     std::atomic<bool> cancel_requested_{false};

@@ -165,6 +165,49 @@ double Sky::cell_solid_angle(int cell) const {
     return (cos_theta_[i] - cos_theta_[i + 1]) * (phi_end(j) - phi_[j]);
 }
 
+double Sky::cell_flux_through(int cell, Vec3 n) const {
+    constexpr double kMaxStep = 2.0 * kPi / 180.0;
+    const int i = cell / phi_cells(), j = cell % phi_cells();
+    const double t0 = theta_[i], p0 = phi_[j], p1 = phi_end(j);
+    const int nt = static_cast<int>(std::ceil((theta_[i + 1] - t0) / kMaxStep - 1e-9));
+    const double dt = (theta_[i + 1] - t0) / nt;
+    // v·n = r sin θ sin(φ + ψ) + n_z cos θ; its zeros in φ along each θ line split the panels.
+    const double r = std::hypot(n.x, n.y), psi = std::atan2(n.y, n.x);
+    double sum = 0;
+    for (int si = 0; si < nt; ++si)
+        for (int a = 0; a < 4; ++a) {
+            const double t = t0 + dt * (si + GaussLegendre4::x[a]);
+            const double st = std::sin(t), ct = std::cos(t);
+            std::vector<double> cuts{p0, p1};
+            if (r * st > 0) {
+                const double c = -n.z * ct / (r * st);
+                if (std::abs(c) <= 1)
+                    for (double root : {std::asin(c) - psi, kPi - std::asin(c) - psi})
+                        for (double k = -2; k <= 2; ++k) {
+                            const double phi = root + 2 * kPi * k;
+                            if (phi > p0 && phi < p1) cuts.push_back(phi);
+                        }
+            }
+            std::sort(cuts.begin(), cuts.end());
+            double line = 0;
+            for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
+                const double a0 = cuts[k], a1 = cuts[k + 1];
+                const int np =
+                    std::max(1, static_cast<int>(std::ceil((a1 - a0) / kMaxStep - 1e-9)));
+                const double dp = (a1 - a0) / np;
+                for (int sj = 0; sj < np; ++sj)
+                    for (int b = 0; b < 4; ++b) {
+                        const double p = a0 + dp * (sj + GaussLegendre4::x[b]);
+                        const Vec3 v{st * std::sin(p), st * std::cos(p), ct};
+                        line += GaussLegendre4::w[b] * dp * bilinear_in_cell(i, j, t, p) *
+                                std::abs(dot(v, n));
+                    }
+            }
+            sum += GaussLegendre4::w[a] * dt * line * st;
+        }
+    return sum;
+}
+
 Sky::CellShape Sky::cell_shape(int cell) const {
     const int i = cell / phi_cells(), j = cell % phi_cells();
     auto dir = [](double t, double p) {

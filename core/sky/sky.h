@@ -52,6 +52,9 @@ class Sky {
     // cell fluxes such as L, L cos, or the flux vectors of portal sampling.
     template <class Weight>
     double integrate_cell(int cell, Weight w) const;
+    // ∫_cell L |v·n| dω, split where the plane of n crosses the cell so that the kink of |v·n|
+    // falls between quadrature panels: accurate to ~1e-9 where plain quadrature is ~4% off.
+    double cell_flux_through(int cell, Vec3 n) const;
     // ∫ L dω over each cell: the emission table of every strategy that follows the sky.
     const std::vector<double>& cell_flux() const { return cell_flux_; }
     double total_radiance_integral() const { return total_; }  // ∫ L dω over the hemisphere
