@@ -31,6 +31,37 @@ __all__ = ["Scene", "Sky", "Sun", "Camera", "Sensors", "Session", "load_scene",
            "Diffuse", "Black", "Glass", "Emitter"]
 
 
+# Blender add-on modules, registered in this order (unregistered in reverse). They import bpy,
+# so they are imported only when Blender calls register().
+_BLENDER_MODULES = ("properties", "operators", "engine", "ui", "overlay")
+_registered: list = []
+
+
+def register() -> None:
+    """Called by Blender when the add-on is enabled. Without the native core only the
+    preferences are registered; they show the import error and how to build."""
+    import importlib
+
+    from . import preferences
+    preferences.register()
+    _registered.append(preferences)
+    if _core is None:
+        import sys
+        print(f"Fenestra: the native core did not import ({_core_import_error}); the render "
+              f"engine is disabled. Build it with tools/setup.sh (see the add-on preferences).",
+              file=sys.stderr)
+        return
+    for name in _BLENDER_MODULES:
+        module = importlib.import_module(f"{__name__}.{name}")
+        module.register()
+        _registered.append(module)
+
+
+def unregister() -> None:
+    while _registered:
+        _registered.pop().unregister()
+
+
 def core_available() -> bool:
     """Whether the native core imported; see `core_import_error` when it did not."""
     return _core is not None

@@ -1,0 +1,198 @@
+"""The render engine `FENESTRA`: final renders (F12, `blender -b file.blend -E FENESTRA -f 1`).
+
+The depsgraph is exported to an fx.Scene, a progressive fx.Session runs in a worker thread
+within the time/pass budget of the render settings, and the result is published about once a
+second: Combined (scene-linear RGB times the exposure), Luminance (absolute cd/m²) and Noise
+(the standard error of the luminance, cd/m²).
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+import bpy
+
+from . import _core
+from .export import export_depsgraph
+from .progressive import Budget, auto_exposure, format_stats, relative_noise, run_progressive
+from .properties import LUX_ATTRIBUTE
+
+PASSES = (("Luminance", 1, "X", "VALUE"), ("Noise", 1, "X", "VALUE"))
+
+# Sensor results waiting for the main thread: {object name: lux per face}. A render job runs
+# outside the main thread, where Blender data must not be changed; `render_complete` (main
+# thread) and the end of a background render store them as the face attribute fenestra_lux.
+_pending_lux: dict[str, np.ndarray] = {}
+
+
+def session_options(settings) -> dict:
+    return dict(emission=settings.emission,
+                defensive=settings.defensive if settings.use_defensive else None,
+                seed=settings.seed, threads=settings.threads,
+                rays_per_pass=settings.rays_per_pass, sky_samples=settings.sky_samples,
+                direct_passes=settings.direct_passes)
+
+
+def store_lux(object_name: str, lux: np.ndarray) -> str | None:
+    """Writes `lux` (one value per face) to the object's mesh as the FLOAT face attribute
+    fenestra_lux. Returns a warning, or None."""
+    obj = bpy.data.objects.get(object_name)
+    if obj is None or obj.type != "MESH":
+        return f"sensor grid '{object_name}' no longer exists"
+    mesh = obj.data
+    if obj.mode == "EDIT":
+        return f"sensor grid '{object_name}' is in Edit Mode: illuminance not stored"
+    if len(mesh.polygons) != len(lux):
+        return (f"sensor grid '{object_name}': {len(lux)} sensors but the mesh has "
+                f"{len(mesh.polygons)} faces (a modifier changes them): illuminance not stored")
+    attribute = mesh.attributes.get(LUX_ATTRIBUTE)
+    if attribute is not None and (attribute.domain != "FACE" or attribute.data_type != "FLOAT"):
+        mesh.attributes.remove(attribute)
+        attribute = None
+    if attribute is None:
+        attribute = mesh.attributes.new(LUX_ATTRIBUTE, "FLOAT", "FACE")
+    attribute.data.foreach_set("value", np.asarray(lux, dtype=np.float32))
+    mesh.update()
+    return None
+
+
+def flush_pending_lux() -> list[str]:
+    problems = []
+    while _pending_lux:
+        name, lux = _pending_lux.popitem()
+        problem = store_lux(name, lux)
+        if problem:
+            problems.append(problem)
+    for problem in problems:
+        print(f"Fenestra: {problem}")
+    return problems
+
+
+@bpy.app.handlers.persistent
+def _on_render_complete(*_args) -> None:
+    flush_pending_lux()
+
+
+class FenestraRenderEngine(bpy.types.RenderEngine):
+    bl_idname = "FENESTRA"
+    bl_label = "Fenestra"
+    bl_use_preview = False  # material previews would need their own light set-up
+    bl_use_eevee_viewport = True  # Material Preview shading uses EEVEE
+    bl_use_postprocess = True
+
+    def update_render_passes(self, scene=None, renderlayer=None):
+        self.register_pass(scene, renderlayer, "Combined", 4, "RGBA", "COLOR")
+        for name, channels, chan_id, kind in PASSES:
+            self.register_pass(scene, renderlayer, name, channels, chan_id, kind)
+
+    # -- final render ---------------------------------------------------------------------
+
+    def render(self, depsgraph):
+        scene = depsgraph.scene
+        settings = scene.fenestra
+        layer_name = depsgraph.view_layer.name
+        self.update_stats("", "Fenestra: exporting the scene")
+        try:
+            exported = export_depsgraph(depsgraph)
+        except (ValueError, RuntimeError, OSError) as error:
+            self.report({"ERROR"}, f"Fenestra: {error}")
+            return
+        for message in exported.warnings:
+            self.report({"WARNING"}, f"Fenestra: {message}")
+        if scene.render.use_border:
+            self.report({"WARNING"}, "Fenestra: render region (border) is ignored")
+
+        self.update_stats("", f"Fenestra: building ({exported.triangle_count} triangles)")
+        try:
+            session = _core.Session(exported.scene, camera=exported.camera,
+                                    sensors=exported.sensors, **session_options(settings))
+        except (ValueError, RuntimeError) as error:
+            self.report({"ERROR"}, f"Fenestra: {error}")
+            return
+
+        width, height = session.width, session.height
+        result = self.begin_result(0, 0, width, height, layer=layer_name)
+        budget = Budget(settings.time_limit, settings.pass_limit)
+        state = {"shown": -1, "start": time.monotonic()}
+
+        def publish():
+            stats = session.stats()
+            elapsed = time.monotonic() - state["start"]
+            self.update_progress(budget.progress(elapsed, stats["passes"]))
+            if stats["passes"] == state["shown"]:
+                return
+            state["shown"] = stats["passes"]
+            noise = self._write_result(result, session, settings)
+            self.update_result(result)
+            self.update_stats("", format_stats(stats, noise))
+
+        outcome = run_progressive(session, budget, self.test_break, publish)
+        if outcome.status == "error":
+            self.report({"ERROR"}, f"Fenestra: {outcome.error}")
+        stats = session.stats()
+        for message in stats.get("warnings", []):
+            self.report({"WARNING"}, f"Fenestra: {message}")
+        self.end_result(result)
+        if outcome.status == "cancelled":
+            print(f"Fenestra: cancelled after {stats['passes']} passes "
+                  f"({outcome.cancel_latency:.3f} s to stop)", flush=True)
+
+        if exported.sensors is not None and stats["passes"] > 0:
+            lux = session.illuminance()
+            for group in exported.sensor_groups:
+                _pending_lux[group.object_name] = lux[group.start:group.start + group.count]
+            if bpy.app.background:  # no job thread: this is the main thread
+                flush_pending_lux()
+
+    @staticmethod
+    def _write_result(result, session, settings) -> float:
+        """Copies the session's frame into the render result (bottom-up rows); returns the
+        relative noise estimate."""
+        luminance = session.luminance()
+        error = session.luminance_error()
+        rgb = session.image()
+        exposure = auto_exposure(luminance) if settings.use_auto_exposure else settings.exposure
+        h, w = luminance.shape
+        combined = np.empty((h, w, 4), dtype=np.float32)
+        combined[..., :3] = rgb * np.float32(exposure)
+        combined[..., 3] = 1.0
+        passes = result.layers[0].passes
+        for name, pixels, channels in (("Combined", combined, 4), ("Luminance", luminance, 1),
+                                       ("Noise", error, 1)):
+            render_pass = passes.find_by_name(name, "")
+            if render_pass is not None:
+                render_pass.rect.foreach_set(pixels[::-1].reshape(-1, channels))
+        return relative_noise(luminance, error)
+
+
+def get_panels():
+    """Blender's own panels that apply to any engine (output, colour management, camera, mesh
+    data, ...), plus the EEVEE material panels that show the node surface."""
+    exclude = {"VIEWLAYER_PT_filter", "VIEWLAYER_PT_layer_passes"}
+    include = {"EEVEE_MATERIAL_PT_context_material", "EEVEE_MATERIAL_PT_surface",
+               "EEVEE_MATERIAL_PT_settings", "DATA_PT_EEVEE_light", "DATA_PT_light"}
+    panels = []
+    for panel in bpy.types.Panel.__subclasses__():
+        engines = getattr(panel, "COMPAT_ENGINES", None)
+        if engines is None or panel.__name__ in exclude:
+            continue
+        if "BLENDER_RENDER" in engines or panel.__name__ in include:
+            panels.append(panel)
+    return panels
+
+
+def register() -> None:
+    bpy.utils.register_class(FenestraRenderEngine)
+    for panel in get_panels():
+        panel.COMPAT_ENGINES.add("FENESTRA")
+    if _on_render_complete not in bpy.app.handlers.render_complete:
+        bpy.app.handlers.render_complete.append(_on_render_complete)
+
+
+def unregister() -> None:
+    if _on_render_complete in bpy.app.handlers.render_complete:
+        bpy.app.handlers.render_complete.remove(_on_render_complete)
+    for panel in get_panels():
+        panel.COMPAT_ENGINES.discard("FENESTRA")
+    bpy.utils.unregister_class(FenestraRenderEngine)

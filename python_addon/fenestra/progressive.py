@@ -1,0 +1,131 @@
+"""A progressive render driven from a host loop (Blender's render engine, or a script): the
+session runs in a worker thread with a time and/or pass budget, while the calling thread polls
+for cancellation and publishes intermediate results. No Blender imports here, so it is
+testable anywhere.
+"""
+from __future__ import annotations
+
+import threading
+import time
+from dataclasses import dataclass, field
+from typing import Callable, Optional
+
+import numpy as np
+
+DEFAULT_PASSES = 16  # when neither budget is given
+
+
+@dataclass
+class Budget:
+    seconds: Optional[float] = None  # None or <= 0: no time limit
+    passes: Optional[int] = None  # None or <= 0: no pass limit
+
+    def resolved(self) -> tuple[Optional[float], Optional[int]]:
+        seconds = self.seconds if self.seconds and self.seconds > 0 else None
+        passes = self.passes if self.passes and self.passes > 0 else None
+        if seconds is None and passes is None:
+            passes = DEFAULT_PASSES
+        return seconds, passes
+
+    def progress(self, elapsed: float, passes_done: int) -> float:
+        seconds, passes = self.resolved()
+        fractions = []
+        if seconds is not None:
+            fractions.append(elapsed / seconds)
+        if passes is not None:
+            fractions.append(passes_done / passes)
+        return float(min(1.0, max(fractions)))
+
+
+@dataclass
+class Outcome:
+    status: str  # "done", "cancelled" or "error"
+    error: Optional[BaseException] = None
+    cancel_latency: Optional[float] = None  # seconds from the break to the worker's end
+    updates: int = 0
+    seconds: float = 0.0
+    warnings: list = field(default_factory=list)
+
+
+def run_progressive(session, budget: Budget, test_break: Callable[[], bool],
+                    on_update: Callable[[], None], poll: float = 0.05,
+                    update_interval: float = 1.0) -> Outcome:
+    """Runs `session` within `budget` in a worker thread. Every `poll` seconds calls
+    `test_break()`; when it is true, cancels the session and waits for the worker (the core
+    returns within a fraction of a second). Calls `on_update()` about every `update_interval`
+    seconds while running, and once at the end (also after a cancel or an error)."""
+    seconds, passes = budget.resolved()
+    failure: list[BaseException] = []
+
+    def work() -> None:
+        try:
+            session.run(passes=passes, seconds=seconds)
+        except BaseException as error:  # reported by the host, never lost in the thread
+            failure.append(error)
+
+    start = time.monotonic()
+    worker = threading.Thread(target=work, name="fenestra-session", daemon=True)
+    worker.start()
+    outcome = Outcome("done")
+    last_update = start
+    while worker.is_alive():
+        worker.join(poll)
+        if not worker.is_alive():
+            break
+        if test_break():
+            broke = time.monotonic()
+            session.cancel()
+            worker.join()
+            outcome.status = "cancelled"
+            outcome.cancel_latency = time.monotonic() - broke
+            break
+        now = time.monotonic()
+        if now - last_update >= update_interval:
+            last_update = now
+            on_update()
+            outcome.updates += 1
+    if failure:
+        outcome.status, outcome.error = "error", failure[0]
+    on_update()
+    outcome.updates += 1
+    outcome.seconds = time.monotonic() - start
+    return outcome
+
+
+def auto_exposure(luminance: np.ndarray, blocks: int = 32) -> float:
+    """The multiplier that maps the log-average luminance to 0.18 (middle grey under Filmic
+    and Standard); 1 for a black image.
+
+    The log-average is taken over blocks (about `blocks` across the smaller side) rather than
+    pixels: early in a light-tracing render most pixels are still 0 and the few that are not
+    carry large values, so a log-average of the positive pixels alone would be far too bright
+    and the image far too dark. Block means are unbiased and much less sparse."""
+    y = np.asarray(luminance, dtype=np.float64)
+    if y.ndim == 2 and min(y.shape) >= blocks:
+        b = max(1, min(y.shape) // blocks)
+        h, w = (y.shape[0] // b) * b, (y.shape[1] // b) * b
+        y = y[:h, :w].reshape(h // b, b, w // b, b).mean(axis=(1, 3))
+    y = y.ravel()
+    y = y[(y > 0) & np.isfinite(y)]
+    if y.size == 0:
+        return 1.0
+    return float(0.18 / np.exp(np.log(y).mean()))
+
+
+def relative_noise(luminance: np.ndarray, error: np.ndarray) -> float:
+    """RMS of the per-pixel standard errors over the mean luminance: the typical relative noise
+    of one pixel (nan for a black image)."""
+    lum = np.asarray(luminance, dtype=np.float64)
+    err = np.asarray(error, dtype=np.float64)
+    mean = lum.mean() if lum.size else 0.0
+    if not mean > 0:
+        return float("nan")
+    return float(np.sqrt((err ** 2).mean()) / mean)
+
+
+def format_stats(stats: dict, noise: float) -> str:
+    """One line for Blender's header: pass, rays/s, noise, useful fraction."""
+    rps = stats.get("rays_per_second", 0.0)
+    noise_text = "n/a" if not np.isfinite(noise) else f"{100 * noise:.2g}%"
+    return (f"Pass {stats.get('passes', 0)} | {rps / 1e6:.2f} M rays/s | noise {noise_text} | "
+            f"useful {stats.get('useful_fraction', 0.0):.3f}")

@@ -1,0 +1,87 @@
+"""Cancelling a render: the session stops within 0.5 s of the break, in the progressive loop
+the engine uses and in a real `-f 1` render interrupted by Ctrl-C (SIGINT sets Blender's break
+flag, which RenderEngine.test_break() reports)."""
+import os
+import signal
+import subprocess
+import time
+
+import pytest
+
+import fenestra as fx
+import scenes
+from conftest import blender_binary
+from fenestra.progressive import Budget, run_progressive
+
+pytestmark = pytest.mark.blender
+
+
+def test_progressive_loop_cancels_quickly():
+    direct, camera, sensors = scenes.build_fx()
+    session = fx.Session(direct, camera=camera, sensors=sensors, threads=2,
+                         rays_per_pass=1 << 18)
+    start = time.monotonic()
+    updates = []
+    outcome = run_progressive(session, Budget(seconds=60.0), lambda: time.monotonic() - start > 1.5,
+                              lambda: updates.append(session.stats()["passes"]),
+                              update_interval=0.5)
+    assert outcome.status == "cancelled"
+    assert outcome.cancel_latency < 0.5, outcome.cancel_latency
+    assert time.monotonic() - start < 2.5
+    assert len(updates) >= 3  # about every update_interval, and once at the end
+    assert session.stats()["passes"] > 0  # completed passes are kept
+
+
+def test_budgets():
+    direct, camera, sensors = scenes.build_fx()
+    session = fx.Session(direct, camera=camera, sensors=sensors, threads=2, rays_per_pass=1 << 12)
+    outcome = run_progressive(session, Budget(seconds=0, passes=3), lambda: False, lambda: None)
+    assert outcome.status == "done" and session.stats()["passes"] == 3
+    start = time.monotonic()
+    outcome = run_progressive(session, Budget(seconds=1.0, passes=0), lambda: False, lambda: None)
+    assert 0.9 < time.monotonic() - start < 1.6
+    assert Budget().resolved() == (None, 16)
+    assert Budget(2.0, 10).progress(1.0, 2) == 0.5
+
+
+def test_errors_in_the_worker_are_returned():
+    class Broken:
+        def run(self, passes=None, seconds=None):
+            raise RuntimeError("boom")
+
+        def cancel(self):
+            pass
+
+    outcome = run_progressive(Broken(), Budget(passes=1), lambda: False, lambda: None)
+    assert outcome.status == "error" and str(outcome.error) == "boom"
+
+
+def test_ctrl_c_cancels_final_render(addon, tmp_path, user_scripts):
+    from test_final_render import make_blend
+    blend = make_blend(tmp_path, passes=0, time_limit=60.0)
+    env = dict(os.environ, BLENDER_USER_SCRIPTS=str(user_scripts), PYTHONUNBUFFERED="1")
+    proc = subprocess.Popen([blender_binary(), "-b", str(blend), "--addons", "fenestra", "-E",
+                             "FENESTRA", "-f", "1"], env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True, bufsize=1)
+    lines, sent = [], None
+    try:
+        for line in proc.stdout:
+            lines.append(line)
+            if sent is None and "Pass " in line and "rays/s" in line:
+                time.sleep(0.3)
+                sent = time.monotonic()
+                proc.send_signal(signal.SIGINT)
+            if "Fenestra: cancelled" in line:
+                stopped = time.monotonic()
+                break
+        else:
+            pytest.fail("render was not cancelled:\n" + "".join(lines))
+        rest = proc.communicate(timeout=30)[0]  # Blender finishes the frame and quits
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert "Traceback" not in rest, rest
+    latency = float(lines[-1].split("(")[1].split(" s")[0])
+    assert latency < 0.5, lines[-1]
+    assert stopped - sent < 1.5, "".join(lines)  # includes the 50 ms break polling and I/O

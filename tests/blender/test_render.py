@@ -1,0 +1,118 @@
+"""Rendering: export → fenestra.load_scene → render equals the Python-API build; the engine's
+final render in this process (passes, sensors → fenestra_lux, CSV); errors from the core are
+reported, not raised."""
+import csv
+
+import numpy as np
+import pytest
+
+import fenestra as fx
+import scenes
+
+pytestmark = pytest.mark.blender
+
+OPTIONS = dict(seed=3, threads=2, rays_per_pass=1 << 14)
+
+
+def render(scene, camera=None, sensors=None, passes=4):
+    session = fx.Session(scene, camera=camera, sensors=sensors, **OPTIONS)
+    session.run(passes=passes)
+    return session
+
+
+def test_export_load_render_equals_python_api(empty_file, tmp_path):
+    import bpy
+    scenes.build_blender(empty_file)
+    path = tmp_path / "room.fenestra.json"
+    assert bpy.ops.fenestra.export_scene(filepath=str(path)) == {"FINISHED"}
+    loaded = fx.load_scene(str(path))
+    assert loaded.camera is not None and loaded.sensors is not None
+    direct, camera, sensors = scenes.build_fx()
+    a = render(loaded)  # the scene file's own camera and sensors
+    b = render(direct, camera, sensors)
+    assert a.stats()["passes"] == b.stats()["passes"] == 4
+    la, lb = a.luminance(), b.luminance()
+    assert la.shape == (scenes.HEIGHT, scenes.WIDTH) and la.mean() > 0
+    np.testing.assert_array_equal(la, lb)  # same scene, seed and threads: bit-identical
+    np.testing.assert_array_equal(a.image(), b.image())
+    # The scene file rebuilds the CIE sky from its table, which moves the sensors' direct sky
+    # sums by a few ulp (~1e-16 relative); the exported scene itself is bit-identical
+    # (test_exported_scene_renders_bit_identical).
+    np.testing.assert_allclose(a.illuminance(), b.illuminance(), rtol=1e-12)
+    assert (a.illuminance() > 0).all()
+
+
+def test_exported_scene_renders_bit_identical(empty_file):
+    import bpy
+    from fenestra.export import export_depsgraph
+    scenes.build_blender(empty_file)
+    exported = export_depsgraph(bpy.context.evaluated_depsgraph_get())
+    direct, camera, sensors = scenes.build_fx()
+    a = render(exported.scene, exported.camera, exported.sensors)
+    b = render(direct, camera, sensors)
+    np.testing.assert_array_equal(a.image(), b.image())
+    np.testing.assert_array_equal(a.illuminance(), b.illuminance())
+
+
+def test_engine_render_stores_lux(empty_file):
+    """F12 in this process: the sensor grid receives the session's illuminance as the face
+    attribute fenestra_lux (the image passes are checked through an EXR in
+    test_final_render.py)."""
+    import bpy
+    scene = scenes.build_blender(empty_file, passes=4, seed=OPTIONS["seed"])
+    bpy.ops.render.render()
+    direct, camera, sensors = scenes.build_fx()
+    b = render(direct, camera, sensors)
+    # the lux went to the sensor grid's face attribute
+    grid = bpy.data.objects["sensors"]
+    attribute = grid.data.attributes["fenestra_lux"]
+    assert (attribute.domain, attribute.data_type) == ("FACE", "FLOAT")
+    lux = np.empty(len(grid.data.polygons), dtype=np.float32)
+    attribute.data.foreach_get("value", lux)
+    np.testing.assert_allclose(lux, b.illuminance(), rtol=1e-6)
+    assert scene.render.engine == "FENESTRA"
+
+
+def test_sensor_csv(empty_file, tmp_path):
+    import bpy
+    scenes.build_blender(empty_file, passes=2)
+    bpy.ops.render.render()
+    grid = bpy.data.objects["sensors"]
+    bpy.context.view_layer.objects.active = grid
+    path = tmp_path / "lux.csv"
+    assert bpy.ops.fenestra.export_sensor_csv(filepath=str(path)) == {"FINISHED"}
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == 9
+    assert rows[0].keys() == {"face", "x", "y", "z", "nx", "ny", "nz", "illuminance_lux"}
+    assert float(rows[4]["x"]) == 2.0 and float(rows[4]["y"]) == 2.0 and float(rows[4]["z"]) == 0.75
+    assert all(float(r["illuminance_lux"]) > 0 for r in rows)
+
+
+@pytest.mark.parametrize("emission", ["portal", "adaptive", "portal+adaptive"])
+def test_unavailable_emission_is_reported(empty_file, capfd, emission):
+    import bpy
+    scene = scenes.build_blender(empty_file, passes=1)
+    scene.fenestra.emission = emission
+    try:
+        bpy.ops.render.render()
+    except RuntimeError as error:  # Blender turns an ERROR report into an exception here
+        message = str(error)
+    else:
+        message = capfd.readouterr().out
+    direct, camera, sensors = scenes.build_fx()
+    try:
+        fx.Session(direct, camera=camera, sensors=sensors, emission=emission)
+    except ValueError as error:
+        core_message = str(error)
+    else:  # the strategy has landed in the core: nothing to report any more
+        return
+    assert core_message in message
+
+
+def test_no_camera_is_reported(empty_file):
+    import bpy
+    scene = scenes.build_blender(empty_file, passes=1)
+    scene.camera = None
+    with pytest.raises(RuntimeError, match="no camera"):
+        bpy.ops.render.render()

@@ -1,0 +1,115 @@
+"""The panels and menus draw without errors and only name properties and operators that exist
+(drawn into a recording layout: there is no window headless)."""
+import pytest
+
+import scenes
+
+pytestmark = pytest.mark.blender
+
+
+class Layout:
+    """Records prop/operator/label calls and checks their targets exist."""
+
+    def __init__(self, log):
+        self.log = log
+        self.use_property_split = self.use_property_decorate = self.active = True
+
+    def _child(self, *_a, **_k):
+        return Layout(self.log)
+
+    row = column = box = split = _child
+
+    def prop(self, data, name, **_k):
+        assert name in data.bl_rna.properties, f"{data.bl_rna.identifier} has no '{name}'"
+        self.log.append(("prop", name))
+
+    def operator(self, idname, **_k):
+        import bpy
+        module, op = idname.split(".")
+        assert hasattr(bpy.types, f"{module.upper()}_OT_{op}"), idname
+        self.log.append(("operator", idname))
+        return _Props()
+
+    def label(self, text="", **_k):
+        self.log.append(("label", text))
+
+    def menu(self, idname, **_k):
+        self.log.append(("menu", idname))
+
+    def separator(self, **_k):
+        pass
+
+
+class _Props:
+    def __setattr__(self, name, value):
+        pass
+
+
+class Context:
+    def __init__(self, **kw):
+        import bpy
+        self.engine = "FENESTRA"
+        self.scene = bpy.context.scene
+        self.window_manager = bpy.context.window_manager
+        self.mode = "OBJECT"
+        self.__dict__.update(kw)
+
+
+def draw(panel, context):
+    log = []
+    fake = type("Fake", (), {"layout": Layout(log)})()
+    if hasattr(panel, "draw_header"):
+        panel.draw_header(fake, context)
+    panel.draw(fake, context)
+    return log
+
+
+def test_panels_draw(empty_file):
+    import bpy
+    from fenestra import ui
+    scenes.build_blender(empty_file)
+    world = empty_file.world
+    floor = bpy.data.objects["floor"]
+    grid = bpy.data.objects["sensors"]
+    sun = bpy.data.lights.new("sun", "SUN")
+    point = bpy.data.lights.new("point", "POINT")
+    material = floor.data.materials[0]
+    context = Context(world=world, material=material, light=sun, object=grid, active_object=floor)
+    for panel in ui.classes:
+        if issubclass(panel, bpy.types.Panel):
+            if hasattr(panel, "poll"):
+                assert panel.poll(context), panel
+            draw(panel, context)
+    for sky in ("CIE", "UNIFORM", "TABLE", "NONE"):
+        world.fenestra.sky_model = sky
+        draw(ui.WORLD_PT_fenestra_sky, context)
+    for position in ("LAMP", "MANUAL", "LOCATION"):
+        world.fenestra.sun_position = position
+        draw(ui.WORLD_PT_fenestra_sun, context)
+    assert any(kind == "label" and "azimuth" in text
+               for kind, text in draw(ui.WORLD_PT_fenestra_sun, context))
+    for kind in ("AUTO", "DIFFUSE", "BLACK", "GLASS", "EMITTER"):
+        material.fenestra.type = kind
+        draw(ui.MATERIAL_PT_fenestra, context)
+    draw(ui.DATA_PT_fenestra_light, Context(light=point))
+    edit = Context(mode="EDIT_MESH", active_object=floor)
+    log = draw(ui.VIEW3D_PT_fenestra_tags, edit)
+    assert ("operator", "fenestra.tag_faces") in log
+    assert any(kind == "label" and text.startswith("Window:") for kind, text in log)
+    log = []
+    ui.VIEW3D_MT_fenestra_tag.draw(type("Fake", (), {"layout": Layout(log)})(), edit)
+    assert log.count(("operator", "fenestra.tag_faces")) == 4
+
+
+def test_panels_hidden_for_other_engines(empty_file):
+    from fenestra import ui
+    context = Context(engine="BLENDER_EEVEE", world=None, material=None)
+    assert not ui.RENDER_PT_fenestra_sampling.poll(context)
+
+
+def test_builtin_panels_opt_in(addon):
+    import bpy
+    assert "FENESTRA" in bpy.types.RENDER_PT_format.COMPAT_ENGINES
+    assert "FENESTRA" in bpy.types.DATA_PT_camera.COMPAT_ENGINES or \
+        "FENESTRA" in bpy.types.DATA_PT_lens.COMPAT_ENGINES
+    assert "FENESTRA" in bpy.types.EEVEE_MATERIAL_PT_surface.COMPAT_ENGINES
