@@ -373,6 +373,9 @@ PYBIND11_MODULE(_core, m) {
             "Blocking; releases the GIL. Runs `passes` more passes or for `seconds` (one pass "
             "with neither). Returns False when cancelled.")
         .def("cancel", &Session::cancel)
+        .def("restart", &Session::restart, py::arg("camera") = py::none(),
+             "Start over (with a new camera when given), keeping the traced scene and what the "
+             "emission strategy learned. Not while run() is under way.")
         .def_property_readonly("width", &Session::width)
         .def_property_readonly("height", &Session::height)
         .def("luminance",

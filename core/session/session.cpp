@@ -66,6 +66,19 @@ Session::Session(const SceneDesc& scene, std::optional<Camera> camera,
 
 Session::~Session() = default;
 
+void Session::restart(std::optional<Camera> camera) {
+    std::lock_guard<std::mutex> lock(results_mutex_);
+    if (run_start_) throw std::logic_error("restart() while run() is under way: cancel it first");
+    if (camera) receivers_.camera = std::move(camera);
+    const std::size_t pixels = receivers_.pixel_count(), sensors_n = receivers_.sensors.size();
+    for (Tally& t : chunk_tallies_) t = Tally(pixels, sensors_n);
+    direct_stage_ = forward_ = direct_ = Tally(pixels, sensors_n);
+    rays_ = 0;
+    direct_samples_ = passes_ = 0;
+    seconds_ = 0;
+    useful_per_pass_.clear();
+}
+
 bool Session::run(int passes, double seconds) {
     cancel_requested_ = false;
     const auto start = Clock::now();

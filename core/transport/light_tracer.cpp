@@ -18,9 +18,7 @@ Vec3 reflect(Vec3 d, Vec3 n) {
 }  // namespace
 
 LightTracer::LightTracer(const Scene& scene, const Receivers& receivers)
-    : scene_(scene), receivers_(receivers) {
-    if (receivers_.camera) pixel_area_ = receivers_.camera->pixel_area();
-}
+    : scene_(scene), receivers_(receivers) {}
 
 void LightTracer::connect_to_camera(Vec3 x, Vec3 side, Rgb factor, RayScratch& out) const {
     if (!receivers_.camera) return;
@@ -37,7 +35,7 @@ void LightTracer::connect_to_camera(Vec3 x, Vec3 side, Rgb factor, RayScratch& o
     if (t == 0) return;
     // Pixel value = mean radiance over the pixel's area on the image plane at unit distance.
     double c = proj.cos_axis;
-    out.add_pixel(proj.pixel, factor * (t * cos_x / dist2 / (pixel_area_ * c * c * c)));
+    out.add_pixel(proj.pixel, factor * (t * cos_x / dist2 / (cam.pixel_area() * c * c * c)));
 }
 
 void LightTracer::connect_to_sensors(Vec3 x, Vec3 side, Rgb factor, RayScratch& out) const {

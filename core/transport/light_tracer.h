@@ -23,7 +23,6 @@ class LightTracer {
 
     const Scene& scene_;
     const Receivers& receivers_;
-    double pixel_area_ = 0;
 };
 
 }  // namespace fenestra

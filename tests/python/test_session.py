@@ -1,0 +1,42 @@
+"""Session behaviour the viewport and scripts rely on: restart with a new camera, live stats
+while run() blocks in another thread, cancel."""
+import pathlib
+import threading
+import time
+
+import numpy as np
+
+import fenestra as fx
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+SCENE = ROOT / "scenes/daylit_room/daylit_room.fenestra.json"
+
+
+def test_restart_with_a_new_camera_equals_a_fresh_session():
+    """Same seed and threads: a restarted session repeats a fresh one bit for bit."""
+    scene = fx.load_scene(str(SCENE))
+    other = fx.Camera((1.0, 3.5, 1.5), (4.0, 0.0, 1.0), fov=60, width=48, height=36)
+    s = fx.Session(scene, seed=5, threads=2, rays_per_pass=1 << 14)
+    s.run(passes=3)
+    s.restart(other)
+    s.run(passes=4)
+    fresh = fx.Session(scene, camera=other, seed=5, threads=2, rays_per_pass=1 << 14)
+    fresh.run(passes=4)
+    assert s.stats()["passes"] == 4
+    assert np.array_equal(s.luminance(), fresh.luminance())
+    assert np.array_equal(s.illuminance(), fresh.illuminance())
+
+
+def test_stats_are_live_during_run_and_cancel_is_prompt():
+    scene = fx.load_scene(str(SCENE))
+    s = fx.Session(scene, rays_per_pass=1 << 14)
+    worker = threading.Thread(target=lambda: s.run(seconds=30))
+    worker.start()
+    time.sleep(1.0)
+    live = s.stats()
+    t0 = time.monotonic()
+    s.cancel()
+    worker.join()
+    assert time.monotonic() - t0 < 0.2
+    assert live["seconds"] > 0.5 and live["rays_per_second"] > 0
+    assert s.stats()["seconds"] < 5
