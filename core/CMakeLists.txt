@@ -15,6 +15,8 @@ add_library(fenestra_core STATIC
   emission/portals.cpp
   emission/portal_emission.cpp
   emission/position_tree.cpp
+  emission/direction_regions.cpp
+  emission/learned_density.cpp
   emission/adaptive_emission.cpp
   emission/emission_factory.cpp
   transport/light_tracer.cpp

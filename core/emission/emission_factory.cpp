@@ -20,8 +20,7 @@ std::unique_ptr<EmissionStrategy> make_emission(const std::string& name,
             sources, defensive.value_or(PortalEmission::kDefaultDefensive));
     if (name == "adaptive")
         return std::make_unique<AdaptiveEmission>(
-            sources, defensive.value_or(AdaptiveEmission::kDefaultDefensive),
-            AdaptiveEmission::Settings{});
+            sources, defensive.value_or(AdaptiveEmission::kDefaultDefensive));
     if (name == "portal+adaptive")
         throw std::invalid_argument("emission '" + name +
                                     "' is not available in this version yet; use 'uniform'");

@@ -1,0 +1,43 @@
+#pragma once
+// Daylight directions in coarse regions for learning: the sky table's cells grouped into
+// regions of about 10° (the sun one region of its own). Within a region a direction is drawn
+// in proportion to the table's cell fluxes, uniform inside a cell.
+#include <vector>
+
+#include "emission/emitted_ray.h"
+#include "emission/light_sources.h"
+
+namespace fenestra {
+
+class DirectionRegions {
+  public:
+    DirectionRegions(const LightSources& sources, int theta_regions, int phi_regions);
+
+    int count() const { return static_cast<int>(regions_.size()); }
+    int sun_region() const { return sun_region_; }
+    // Region of a daylight direction (toward the source); -1 when none.
+    int region_of(Source source, Vec3 toward_source) const;
+    double radiance_integral(int r) const { return regions_[r].radiance_integral; }  // ∫_r g dω
+    const std::vector<int>& sky_cells(int r) const { return regions_[r].sky_cells; }
+
+    struct Draw {
+        Vec3 v;
+        double luminance;
+    };
+    Draw sample(int r, Rng& rng) const;
+    // p(v | r) of sample(), per solid angle.
+    double density(int r, Vec3 toward_source) const;
+
+  private:
+    struct Region {
+        std::vector<int> sky_cells;
+        Distribution1D cell_choice;
+        double radiance_integral = 0;
+    };
+    const LightSources& sources_;
+    std::vector<Region> regions_;
+    std::vector<int> region_of_sky_cell_;
+    int sun_region_ = -1;
+};
+
+}  // namespace fenestra

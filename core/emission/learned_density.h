@@ -1,0 +1,75 @@
+#pragma once
+// A density learned from feedback, p ∝ w_b sqrt(<Q>), piecewise constant over bins (each a
+// quadtree over [-1, 1]²). Q = Σ_P A_P² does not depend on how rays are emitted, so the
+// samples of all passes pool. Leaves split where the learned mass concentrates, under a
+// memory bound. Shared by the adaptive strategies, which differ in what a bin is.
+#include <tbb/enumerable_thread_specific.h>
+
+#include <utility>
+#include <vector>
+
+#include "emission/position_tree.h"
+#include "math/distribution.h"
+#include "math/rng.h"
+
+namespace fenestra {
+
+class LearnedDensity {
+  public:
+    struct Settings {
+        int initial_depth = 2;  // 16 leaves per bin to start
+        int max_depth = 18;
+        std::size_t memory_bytes = 64u << 20;
+        double split_fraction = 0.01;  // a leaf holding more of its bin's mass splits
+        double min_samples_to_split = 64;
+    };
+    static constexpr uint32_t kNoLeaf = 0xFFFFFFFF;
+
+    // bin_weights: the prior w_b of each bin (e.g. the flux it stands for).
+    LearnedDensity(std::vector<double> bin_weights, Settings settings);
+
+    bool learned() const { return total_mass_ > 0; }
+    // The leaf holding (x, y) in [-1, 1]² of bin b, as a global index; kNoLeaf outside.
+    uint32_t leaf(int bin, double x, double y) const;
+    // w_b f_l / Σ_b w_b Σ_l area_l f_l: the density per unit area of [-1,1]² given the bin's
+    // weight, of a point in global leaf `leaf` of bin `bin`.
+    double density(int bin, uint32_t leaf) const;
+
+    struct Draw {
+        int bin;
+        uint32_t leaf;
+        double x, y;
+    };
+    Draw sample(Rng& rng) const;
+
+    // Thread-safe: adds one ray's Q to its leaf.
+    void record(uint32_t leaf, double q);
+    // Between passes: pools the recorded sums, refines, rebuilds the sampling tables.
+    void update();
+
+    std::size_t leaf_count() const { return total_leaves_; }
+    std::size_t leaves_with_data() const;
+    std::size_t memory_bytes() const;
+    const Settings& settings() const { return settings_; }
+
+  private:
+    struct Bin {
+        explicit Bin(int depth, double w) : tree(depth), weight(w) {}
+        PositionTree tree;
+        double weight;
+        std::vector<double> q_sum, q_count, value;  // per leaf: Σ Q, samples, sqrt(mean)
+        Distribution1D leaf_choice;                 // ∝ area × value
+        uint32_t first_leaf = 0;
+    };
+    void rebuild();
+
+    Settings settings_;
+    std::vector<Bin> bins_;
+    std::vector<int> bin_of_leaf_;
+    Distribution1D bin_choice_;
+    double total_mass_ = 0;
+    uint32_t total_leaves_ = 0;
+    tbb::enumerable_thread_specific<std::vector<double>> pending_;  // per thread: (Σ Q, n) per leaf
+};
+
+}  // namespace fenestra
