@@ -13,11 +13,13 @@ add_library(fenestra_core STATIC
   emission/light_sources.cpp
   emission/uniform_emission.cpp
   emission/portals.cpp
+  emission/portal_sky_flux.cpp
   emission/portal_emission.cpp
   emission/position_tree.cpp
   emission/direction_regions.cpp
   emission/learned_density.cpp
   emission/adaptive_emission.cpp
+  emission/portal_adaptive_emission.cpp
   emission/emission_factory.cpp
   transport/light_tracer.cpp
   transport/direct_light.cpp

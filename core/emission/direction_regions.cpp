@@ -9,8 +9,11 @@ DirectionRegions::DirectionRegions(const LightSources& sources, int nt, int np)
     if (const auto& sky = sources_.sky()) {
         regions_.resize(nt * np);
         region_of_sky_cell_.resize(sky->cell_count());
+        cell_max_luminance_.resize(sky->cell_count());
         for (int c = 0; c < sky->cell_count(); ++c) {
-            const Vec3 v = sky->cell_shape(c).centre;
+            const Sky::CellShape shape = sky->cell_shape(c);
+            cell_max_luminance_[c] = shape.max_luminance;
+            const Vec3 v = shape.centre;
             const double theta = std::acos(std::clamp(v.z, -1.0, 1.0));
             double phi = std::atan2(v.x, v.y);
             if (phi < 0) phi += 2 * kPi;
@@ -47,7 +50,10 @@ DirectionRegions::Draw DirectionRegions::sample(int r, Rng& rng) const {
     }
     const Region& region = regions_[r];
     const int c = region.sky_cells[region.cell_choice.sample(rng.uniform())];
-    const Sky::Direction d = sources_.sky()->sample_in_cell(c, rng.uniform(), rng.uniform());
+    Sky::Direction d;
+    do {
+        d = sources_.sky()->sample_in_cell(c, rng.uniform(), rng.uniform());
+    } while (rng.uniform() * cell_max_luminance_[c] >= d.luminance);
     return {d.v, d.luminance};
 }
 
@@ -59,7 +65,7 @@ double DirectionRegions::density(int r, Vec3 v) const {
     const Sky& sky = *sources_.sky();
     const int c = sky.cell_of(v);
     if (c < 0 || region_of_sky_cell_[c] != r) return 0.0;
-    return sky.cell_flux()[c] / (regions_[r].radiance_integral * sky.cell_solid_angle(c));
+    return sky.luminance(v) / regions_[r].radiance_integral;
 }
 
 }  // namespace fenestra

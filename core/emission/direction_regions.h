@@ -1,7 +1,8 @@
 #pragma once
 // Daylight directions in coarse regions for learning: the sky table's cells grouped into
-// regions of about 10° (the sun one region of its own). Within a region a direction is drawn
-// in proportion to the table's cell fluxes, uniform inside a cell.
+// regions of about 10° (the sun one region of its own). Within a sky region a direction is
+// drawn with density exactly g(v) / ∫_region g: a cell by its flux, then inside it by
+// rejection against the cell's largest luminance.
 #include <vector>
 
 #include "emission/emitted_ray.h"
@@ -25,7 +26,7 @@ class DirectionRegions {
         double luminance;
     };
     Draw sample(int r, Rng& rng) const;
-    // p(v | r) of sample(), per solid angle.
+    // p(v | r) of sample(), per solid angle: g(v) / ∫_r g dω (the sun: uniform on its disc).
     double density(int r, Vec3 toward_source) const;
 
   private:
@@ -37,6 +38,7 @@ class DirectionRegions {
     const LightSources& sources_;
     std::vector<Region> regions_;
     std::vector<int> region_of_sky_cell_;
+    std::vector<double> cell_max_luminance_;
     int sun_region_ = -1;
 };
 

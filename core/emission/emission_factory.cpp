@@ -3,6 +3,7 @@
 #include <stdexcept>
 
 #include "emission/adaptive_emission.h"
+#include "emission/portal_adaptive_emission.h"
 #include "emission/portal_emission.h"
 #include "emission/uniform_emission.h"
 
@@ -22,8 +23,8 @@ std::unique_ptr<EmissionStrategy> make_emission(const std::string& name,
         return std::make_unique<AdaptiveEmission>(
             sources, defensive.value_or(AdaptiveEmission::kDefaultDefensive));
     if (name == "portal+adaptive")
-        throw std::invalid_argument("emission '" + name +
-                                    "' is not available in this version yet; use 'uniform'");
+        return std::make_unique<PortalAdaptiveEmission>(
+            sources, defensive.value_or(PortalAdaptiveEmission::kDefaultDefensive));
     throw std::invalid_argument("unknown emission '" + name +
                                 "': choose uniform, portal, adaptive or portal+adaptive");
 }

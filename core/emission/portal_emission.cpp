@@ -1,31 +1,10 @@
 #include "emission/portal_emission.h"
 
 #include <algorithm>
-#include <map>
+
+#include "emission/portal_sky_flux.h"
 
 namespace fenestra {
-namespace {
-
-// Portal planes: triangles grouped by normal, so per-cell and per-ray sums run over planes.
-struct Plane {
-    Vec3 normal;
-    double area = 0;
-};
-
-std::vector<Plane> planes_of(const Portals& portals) {
-    std::map<std::array<double, 3>, double> by_normal;
-    for (const auto& t : portals.triangles()) {
-        // n and -n are the same plane for |v·n|.
-        Vec3 n = t.normal;
-        if (n.z < 0 || (n.z == 0 && (n.y < 0 || (n.y == 0 && n.x < 0)))) n = -n;
-        by_normal[{n.x, n.y, n.z}] += t.area;
-    }
-    std::vector<Plane> planes;
-    for (const auto& [n, a] : by_normal) planes.push_back({{n[0], n[1], n[2]}, a});
-    return planes;
-}
-
-}  // namespace
 
 PortalEmission::PortalEmission(const LightSources& sources, double defensive)
     : sources_(sources), uniform_(sources), portals_(sources.scene()), defensive_(defensive) {
@@ -49,33 +28,22 @@ PortalEmission::PortalEmission(const LightSources& sources, double defensive)
 void PortalEmission::build_sky_table() {
     if (!sources_.sky()) return;
     const Sky& sky = *sources_.sky();
-    const std::vector<Plane> planes = planes_of(portals_);
-    const double total_area = portals_.total_area();
+    const PortalSkyFlux through(sky, portals_);
+    const auto& planes = portals_.planes();
     const int cells = sky.cell_count();
     std::vector<double> weights(cells);
     cell_bound_.resize(cells);
     cell_cut_.resize(cells);
     for (int c = 0; c < cells; ++c) {
-        const Sky::CellShape shape = sky.cell_shape(c);
-        const double flux_x = sky.integrate_cell(c, [](Vec3 v) { return v.x; });
-        const double flux_y = sky.integrate_cell(c, [](Vec3 v) { return v.y; });
-        const double flux_z = sky.integrate_cell(c, [](Vec3 v) { return v.z; });
-        const Vec3 flux_vector{flux_x, flux_y, flux_z};  // F_ij
-        double w = 0, a_centre = 0;
-        for (const Plane& p : planes) {
-            const double c_dot = dot(shape.centre, p.normal);
-            a_centre += p.area * std::abs(c_dot);
-            if (std::abs(c_dot) > std::sin(std::min(kPi / 2, shape.radius))) {
-                w += p.area * std::abs(dot(flux_vector, p.normal));  // one side: |F·n|
-            } else {
-                cell_cut_[c] = 1;
-                w += p.area * sky.cell_flux_through(c, p.normal);
-            }
+        double w = 0, a_max = 0;
+        for (std::size_t p = 0; p < planes.size(); ++p) {
+            w += planes[p].area * through.flux(c, static_cast<int>(p));  // W_ij
+            a_max += planes[p].area * through.max_cosine(c, static_cast<int>(p));
         }
         weights[c] = w;
-        // |v·n| moves by at most the angle from the centre, so A(v) <= A(centre) + r ΣS; the
-        // bilinear luminance peaks at a corner.
-        cell_bound_[c] = shape.max_luminance * (a_centre + shape.radius * total_area);
+        cell_cut_[c] = through.cut(c);
+        // A(v) <= Σ S_p max|v·n_p|; the bilinear luminance peaks at a corner.
+        cell_bound_[c] = sky.cell_shape(c).max_luminance * a_max;
     }
     sky_cells_ = Distribution1D(weights);
 }

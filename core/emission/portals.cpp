@@ -68,18 +68,23 @@ std::vector<std::vector<int>> qhull_facets(const std::vector<double>& coords, in
 
 // Counts distinct portal triangles along a ray; hits are rejected so traversal visits all.
 struct CountingContext {
-    RTCIntersectContext context;
-    std::array<unsigned, 16> seen;
+    RTCIntersectContext context;  // first, so Embree's pointer is also ours
+    std::array<PortalCrossing, Portals::kMaxCrossings> seen;
     int count = 0;
 };
 
 void count_hit(const RTCFilterFunctionNArguments* args) {
     auto* ctx = reinterpret_cast<CountingContext*>(args->context);
-    unsigned prim = RTCHitN_primID(args->hit, args->N, 0);
-    bool known = std::find(ctx->seen.begin(), ctx->seen.begin() + std::min(ctx->count, 16), prim) !=
-                 ctx->seen.begin() + std::min(ctx->count, 16);
-    if (!known) {
-        if (ctx->count < 16) ctx->seen[ctx->count] = prim;
+    const unsigned prim = RTCHitN_primID(args->hit, args->N, 0);
+    const int known = std::min(ctx->count, Portals::kMaxCrossings);
+    if (std::none_of(ctx->seen.begin(), ctx->seen.begin() + known,
+                     [prim](const PortalCrossing& c) { return c.triangle == prim; })) {
+        if (ctx->count < Portals::kMaxCrossings) {
+            // Embree's (u, v) weigh corners b and c; sample_point's (u1, u2) invert that map.
+            const double u = RTCHitN_u(args->hit, args->N, 0), v = RTCHitN_v(args->hit, args->N, 0);
+            const double s = std::clamp(u + v, 0.0, 1.0);
+            ctx->seen[ctx->count] = {prim, s * s, s > 0 ? std::clamp(u / s, 0.0, 1.0) : 0.0};
+        }
         ++ctx->count;
     }
     args->valid[0] = 0;
@@ -101,6 +106,7 @@ Portals::Portals(const Scene& scene) {
     if (!openings.empty()) add_opening_hulls(scene, openings);
     for (const auto& p : triangles_) total_area_ += p.area;
     if (triangles_.empty()) return;
+    group_planes();
 
     origin_ = scene.center();
     device_.reset(rtcNewDevice(nullptr));
@@ -193,9 +199,21 @@ void Portals::add_opening_hulls(const Scene& scene, const std::vector<uint32_t>&
     }
 }
 
+void Portals::group_planes() {
+    std::map<std::array<double, 3>, int> index;
+    for (PortalTriangle& t : triangles_) {
+        Vec3 n = t.normal;
+        if (n.z < 0 || (n.z == 0 && (n.y < 0 || (n.y == 0 && n.x < 0)))) n = -n;
+        auto [it, inserted] = index.try_emplace({n.x, n.y, n.z}, static_cast<int>(planes_.size()));
+        if (inserted) planes_.push_back({n, 0.0});
+        t.plane = it->second;
+        planes_[t.plane].area += t.area;
+    }
+}
+
 double Portals::projected_area(Vec3 v) const {
     double a = 0;
-    for (const auto& p : triangles_) a += p.area * std::abs(dot(v, p.normal));
+    for (const auto& p : planes_) a += p.area * std::abs(dot(v, p.normal));
     return a;
 }
 
@@ -218,7 +236,7 @@ Vec3 Portals::sample_point(std::size_t t, double u1, double u2) const {
     return p.a * b.x + p.b * b.y + p.c * b.z;
 }
 
-int Portals::crossings(Vec3 ray_origin, Vec3 direction) const {
+int Portals::crossings(Vec3 ray_origin, Vec3 direction, std::vector<PortalCrossing>* where) const {
     const Vec3 origin = ray_origin - origin_;
     CountingContext ctx;
     rtcInitIntersectContext(&ctx.context);
@@ -234,6 +252,14 @@ int Portals::crossings(Vec3 ray_origin, Vec3 direction) const {
     rh.ray.mask = 0xFFFFFFFF;
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
     rtcIntersect1(rtc_scene_.get(), &ctx.context, &rh);
+    if (where) {
+        where->assign(ctx.seen.begin(), ctx.seen.begin() + std::min(ctx.count, kMaxCrossings));
+        // Traversal order is Embree's; sorting makes "the first crossing" a fixed choice.
+        std::sort(where->begin(), where->end(),
+                  [](const PortalCrossing& a, const PortalCrossing& b) {
+                      return a.triangle < b.triangle;
+                  });
+    }
     return ctx.count;
 }
 

@@ -16,6 +16,20 @@ namespace fenestra {
 struct PortalTriangle {
     Vec3 a, b, c, normal;  // unit normal
     double area = 0;
+    int plane = 0;  // index into Portals::planes()
+};
+
+// Portal triangles grouped by orientation: sums over |v·n| run over planes, not triangles.
+struct PortalPlane {
+    Vec3 normal;  // n and -n are one plane for |v·n|: the one with n.z >= 0
+    double area = 0;
+};
+
+// Where a line crosses a portal triangle: which one, and the (u1, u2) in [0,1]² that
+// sample_point maps there.
+struct PortalCrossing {
+    uint32_t triangle;
+    double u1, u2;
 };
 
 class Portals {
@@ -28,6 +42,8 @@ class Portals {
     const std::vector<PortalTriangle>& triangles() const { return triangles_; }
     const std::vector<std::string>& warnings() const { return warnings_; }
     double total_area() const { return total_area_; }
+    const std::vector<PortalPlane>& planes() const { return planes_; }
+    static constexpr int kMaxCrossings = 16;
 
     // A(v) = Σ_t S_t |v·n_t|: the portals' projected area seen from direction v.
     double projected_area(Vec3 v) const;
@@ -36,13 +52,17 @@ class Portals {
     std::size_t choose_triangle(Vec3 v, double a_of_v, double u) const;
     // A point uniform on triangle t.
     Vec3 sample_point(std::size_t t, double u1, double u2) const;
-    // N(x, v): how many portal triangles the line through `origin` along `direction` crosses.
-    int crossings(Vec3 origin, Vec3 direction) const;
+    // N(x, v): how many portal triangles the line through `origin` along `direction` crosses;
+    // the first kMaxCrossings of them, lowest triangle first, go to `where` when given.
+    int crossings(Vec3 origin, Vec3 direction, std::vector<PortalCrossing>* where = nullptr) const;
 
   private:
     void add_opening_hulls(const Scene& scene, const std::vector<uint32_t>& opening_triangles);
 
+    void group_planes();
+
     std::vector<PortalTriangle> triangles_;
+    std::vector<PortalPlane> planes_;
     std::vector<std::string> warnings_;
     double total_area_ = 0;
     EmbreeDevice device_;

@@ -1,0 +1,183 @@
+#include "emission/portal_adaptive_emission.h"
+
+#include <algorithm>
+
+#include "emission/portal_sky_flux.h"
+
+namespace fenestra {
+namespace {
+
+// Fewer leaves to start with when there are many bins, so the start fits the memory bound.
+LearnedDensity::Settings settings_for(std::size_t bins) {
+    LearnedDensity::Settings s;
+    while (s.initial_depth > 0 &&
+           bins * (std::size_t(1) << (2 * s.initial_depth)) * 128 > s.memory_bytes / 4)
+        --s.initial_depth;
+    return s;
+}
+
+}  // namespace
+
+PortalAdaptiveEmission::PortalAdaptiveEmission(const LightSources& sources, double defensive)
+    : sources_(sources),
+      portal_(sources, PortalEmission::kDefaultDefensive),
+      defensive_(defensive),
+      triangles_(portal_.portals().triangles().size()),
+      regions_(sources, AdaptiveEmission::kThetaRegions, AdaptiveEmission::kPhiRegions) {
+    const Portals& portals = portal_.portals();
+    if (portals.empty()) {
+        without_portals_ =
+            std::make_unique<AdaptiveEmission>(sources, AdaptiveEmission::kDefaultDefensive);
+        return;
+    }
+    const auto& planes = portals.planes();
+    const std::size_t np = planes.size();
+    region_flux_.assign(regions_.count() * np, 0.0);
+    region_bound_.assign(regions_.count() * np, 0.0);
+    if (const auto& sky = sources_.sky()) {
+        const PortalSkyFlux through(*sky, portals);
+        for (int r = 0; r < regions_.count(); ++r)
+            for (int c : regions_.sky_cells(r))
+                for (std::size_t p = 0; p < np; ++p) {
+                    region_flux_[r * np + p] += through.flux(c, static_cast<int>(p));
+                    region_bound_[r * np + p] = std::max(
+                        region_bound_[r * np + p], through.max_cosine(c, static_cast<int>(p)));
+                }
+    }
+    // A bin's prior weight: the daylight flux through its triangle from its region.
+    std::vector<double> weights(regions_.count() * triangles_);
+    for (int r = 0; r < regions_.count(); ++r)
+        for (std::size_t t = 0; t < triangles_; ++t) {
+            const PortalTriangle& tri = portals.triangles()[t];
+            weights[bin(r, t)] =
+                tri.area * (r == regions_.sun_region()
+                                ? sources_.sun()->normal_illuminance() *
+                                      std::abs(dot(sources_.sun()->direction(), tri.normal))
+                                : region_flux_[r * np + tri.plane]);
+        }
+    learned_ = std::make_unique<LearnedDensity>(weights, settings_for(weights.size()));
+}
+
+double PortalAdaptiveEmission::learned_density(const EmittedRay& ray,
+                                               const std::vector<PortalCrossing>& crossings) const {
+    if (crossings.empty() || !learned_->learned()) return 0.0;
+    const Vec3 v = -ray.direction;
+    const int r = regions_.region_of(ray.source, v);
+    if (r < 0) return 0.0;
+    const Portals& portals = portal_.portals();
+    // Σ over the crossed triangles of what proposing through each gives, then 1/N: per
+    // triangle P(bin) p(v | bin) p(point | bin) / |v·n_t|, where the learned density per unit
+    // area of the square [-1,1]² (area 4) is 4 / S_t per unit area of the triangle.
+    double sum = 0;
+    for (const PortalCrossing& c : crossings) {
+        const PortalTriangle& tri = portals.triangles()[c.triangle];
+        const double cos_t = std::abs(dot(v, tri.normal));
+        if (cos_t <= 0) continue;
+        const int b = bin(r, c.triangle);
+        const double learned = learned_->density(b, learned_->leaf(b, 2 * c.u1 - 1, 2 * c.u2 - 1));
+        if (learned == 0) continue;
+        const double direction = r == regions_.sun_region()
+                                     ? regions_.density(r, v)
+                                     : ray.radiance.luminance() * cos_t /
+                                           region_flux_[r * portals.planes().size() + tri.plane];
+        sum += direction * learned * 4.0 / (tri.area * cos_t);
+    }
+    return sum / static_cast<double>(crossings.size());
+}
+
+double PortalAdaptiveEmission::density(const EmittedRay& ray) const {
+    if (without_portals_) return without_portals_->density(ray);
+    if (!learned_->learned() || ray.source == Source::Surface) return portal_.density(ray);
+    std::vector<PortalCrossing> crossings;
+    portal_.portals().crossings(ray.origin, ray.direction, &crossings);
+    return defensive_ * portal_.density(ray) + (1 - defensive_) * learned_density(ray, crossings);
+}
+
+EmittedRay PortalAdaptiveEmission::propose_learned(Rng& rng) const {
+    const Portals& portals = portal_.portals();
+    const LearnedDensity::Draw d = learned_->sample(rng);
+    const int r = d.bin / static_cast<int>(triangles_);
+    const std::size_t t = d.bin % triangles_;
+    const PortalTriangle& tri = portals.triangles()[t];
+    EmittedRay ray;
+    Vec3 v;
+    if (r == regions_.sun_region()) {
+        ray.source = Source::Sun;
+        const DirectionRegions::Draw dir = regions_.sample(r, rng);
+        v = dir.v;
+        ray.radiance = Rgb(dir.luminance);
+    } else {
+        ray.source = Source::Sky;
+        // g |v·n_t| in the region, by rejection repeated until accepted.
+        const double bound = region_bound_[r * portals.planes().size() + tri.plane];
+        DirectionRegions::Draw dir;
+        do {
+            dir = regions_.sample(r, rng);
+        } while (rng.uniform() * bound >= std::abs(dot(dir.v, tri.normal)));
+        v = dir.v;
+        ray.radiance = Rgb(dir.luminance);
+    }
+    const Vec3 x = portals.sample_point(t, 0.5 * (d.x + 1), 0.5 * (d.y + 1));
+    ray.origin = x + v * (dot(sources_.scene().center() - x, v) + 2 * sources_.disk_radius());
+    ray.direction = -v;
+    return ray;
+}
+
+EmittedRay PortalAdaptiveEmission::sample(Rng& rng) const {
+    if (without_portals_) return without_portals_->sample(rng);
+    const bool learned_proposal = learned_->learned() && rng.uniform() >= defensive_;
+    EmittedRay ray = learned_proposal ? propose_learned(rng) : portal_.sample(rng);
+    ray.cell = LearnedDensity::kNoLeaf;
+    if (ray.radiance.is_black()) return ray;  // a rejected proposal
+    if (ray.source == Source::Surface) {
+        ray.flux = ray.radiance / density(ray);
+        return ray;
+    }
+    std::vector<PortalCrossing> crossings;
+    const int n = portal_.portals().crossings(ray.origin, ray.direction, &crossings);
+    // A learned proposal through N portals is kept with probability 1/N (density 5).
+    if (learned_proposal && (n == 0 || rng.uniform() * n >= 1.0)) {
+        ray.radiance = Rgb();
+        return ray;
+    }
+    const int r = regions_.region_of(ray.source, -ray.direction);
+    if (r >= 0 && !crossings.empty()) {
+        const PortalCrossing& c = crossings.front();
+        const int b = bin(r, c.triangle);
+        ray.cell = learned_->leaf(b, 2 * c.u1 - 1, 2 * c.u2 - 1);
+    }
+    const double m = learned_->learned() ? defensive_ * portal_.density(ray) +
+                                               (1 - defensive_) * learned_density(ray, crossings)
+                                         : portal_.density(ray);
+    ray.flux = m > 0 ? ray.radiance / m : Rgb();
+    return ray;
+}
+
+void PortalAdaptiveEmission::feedback(const EmittedRay& ray, double sum_a2) {
+    if (without_portals_) return without_portals_->feedback(ray, sum_a2);
+    learned_->record(ray.cell, sum_a2);
+}
+
+void PortalAdaptiveEmission::end_pass() {
+    if (without_portals_) return without_portals_->end_pass();
+    learned_->update();
+}
+
+std::vector<std::string> PortalAdaptiveEmission::warnings() const {
+    if (without_portals_)
+        return {
+            "emission 'portal+adaptive': the scene has no portal faces; learning over the "
+            "whole scene ('adaptive') instead"};
+    return portal_.warnings();
+}
+
+std::vector<std::pair<std::string, double>> PortalAdaptiveEmission::state() const {
+    if (without_portals_) return without_portals_->state();
+    return {{"cells", static_cast<double>(learned_->leaf_count())},
+            {"cells_with_data", static_cast<double>(learned_->leaves_with_data())},
+            {"memory_bytes", static_cast<double>(learned_->memory_bytes())},
+            {"memory_bound_bytes", static_cast<double>(learned_->settings().memory_bytes)},
+            {"learned", learned_->learned() ? 1.0 : 0.0}};
+}
+
+}  // namespace fenestra

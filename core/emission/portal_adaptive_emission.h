@@ -1,0 +1,53 @@
+#pragma once
+// `portal+adaptive`: the learned density of Algorithm 2 over the portal parametrisation, so a
+// correct marking and the learning multiply. A bin is (direction region, portal triangle);
+// within it the learned quadtree is over the triangle itself (the unit square that
+// Portals::sample_point maps onto it). Directions in a sky region follow g |v·n_t| exactly
+// (rejection against the region's largest |v·n_t|, normalised by the exact fluxes of
+// PortalSkyFlux); lines through N portals are accepted with probability 1/N, as in `portal`.
+// The rest is mixed with `portal` (itself mixed with `uniform`), so any marking stays
+// unbiased. Without portal faces it is `adaptive`.
+#include <memory>
+
+#include "emission/adaptive_emission.h"
+#include "emission/direction_regions.h"
+#include "emission/emission_strategy.h"
+#include "emission/learned_density.h"
+#include "emission/portal_emission.h"
+
+namespace fenestra {
+
+class PortalAdaptiveEmission : public EmissionStrategy {
+  public:
+    static constexpr double kDefaultDefensive = 0.2;  // share of rays emitted by `portal`
+
+    PortalAdaptiveEmission(const LightSources& sources, double defensive);
+    std::string name() const override { return "portal+adaptive"; }
+    EmittedRay sample(Rng& rng) const override;
+    double density(const EmittedRay& ray) const override;
+    void feedback(const EmittedRay& ray, double sum_a2) override;
+    void end_pass() override;
+    std::vector<std::string> warnings() const override;
+    std::vector<std::pair<std::string, double>> state() const override;
+
+  private:
+    int bin(int region, uint32_t triangle) const {
+        return region * static_cast<int>(triangles_) + static_cast<int>(triangle);
+    }
+    // Learned density of a daylight line, given the portal crossings it makes.
+    double learned_density(const EmittedRay& ray,
+                           const std::vector<PortalCrossing>& crossings) const;
+    EmittedRay propose_learned(Rng& rng) const;
+
+    const LightSources& sources_;
+    PortalEmission portal_;
+    std::unique_ptr<AdaptiveEmission> without_portals_;  // when nothing is marked
+    double defensive_;
+    std::size_t triangles_ = 0;
+    DirectionRegions regions_;
+    std::vector<double> region_flux_;   // [region * planes + plane]: ∫_region g |v·n_p| dω
+    std::vector<double> region_bound_;  // [region * planes + plane]: max |v·n_p| over the region
+    std::unique_ptr<LearnedDensity> learned_;
+};
+
+}  // namespace fenestra

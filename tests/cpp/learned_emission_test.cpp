@@ -1,0 +1,119 @@
+// The learned strategies (adaptive, portal+adaptive) after training on synthetic feedback:
+// every ray's weight times the density the strategy reports is the source's radiance, and
+// the mean weight of rays through a window is the daylight flux through it, as for uniform.
+#include <gtest/gtest.h>
+
+#include <memory>
+
+#include "emission/adaptive_emission.h"
+#include "emission/portal_adaptive_emission.h"
+#include "emission/uniform_emission.h"
+#include "scene/scene.h"
+
+namespace fenestra {
+namespace {
+
+// A room with one tagged window in its south wall and an open floor outside it.
+SceneDesc room() {
+    SceneDesc d;
+    auto quad = [&](const std::string& name, Vec3 o, Vec3 u, Vec3 v, const Material& m, int tag) {
+        const Vec3 p[4] = {o, o + u, o + u + v, o + v};
+        std::vector<double> verts;
+        for (const Vec3& q : p) verts.insert(verts.end(), {q.x, q.y, q.z});
+        d.add_mesh(name, verts, {0, 1, 2, 0, 2, 3}, m, {tag, tag});
+    };
+    quad("window", {1, 0, 1}, {1.5, 0, 0}, {0, 0, 1.2}, Material::glass(1.52, 0.96), 1);
+    quad("floor", {-3, -6, 0}, {10, 0, 0}, {0, 12, 0}, Material::diffuse(Rgb(0.3)), 0);
+    quad("back", {0, 3, 0}, {4, 0, 0}, {0, 0, 2.5}, Material::diffuse(Rgb(0.6)), 0);
+    return d;
+}
+
+// Synthetic Q: rays whose line passes east of the centre matter 100 times more, so the
+// learned density becomes far from uniform.
+double synthetic_q(const EmittedRay& ray, Vec3 centre) {
+    return ray.origin.x > centre.x ? 100.0 : 1.0;
+}
+
+void train(EmissionStrategy& em, Vec3 centre, int passes, Rng& rng) {
+    for (int p = 0; p < passes; ++p) {
+        for (int k = 0; k < 20000; ++k) {
+            const EmittedRay ray = em.sample(rng);
+            em.feedback(ray, ray.flux.is_black() ? 0.0 : synthetic_q(ray, centre));
+        }
+        em.end_pass();
+    }
+}
+
+// Crosses the window rectangle x in [1, 2.5], z in [1, 2.2] at y = 0?
+bool through_window(const EmittedRay& ray) {
+    if (ray.direction.y == 0) return false;
+    const double t = -ray.origin.y / ray.direction.y;
+    const Vec3 p = ray.origin + ray.direction * t;
+    return p.x >= 1 && p.x <= 2.5 && p.z >= 1 && p.z <= 2.2;
+}
+
+struct Check {
+    double mean_flux = 0, error = 0;
+    int bad_weight = 0, samples = 0;
+};
+
+Check sample_and_check(const EmissionStrategy& em, Rng& rng, int n) {
+    Check c;
+    double sum = 0, sum_sq = 0;
+    for (int k = 0; k < n; ++k) {
+        const EmittedRay ray = em.sample(rng);
+        double x = 0;
+        if (!ray.flux.is_black()) {
+            ++c.samples;
+            const double g = ray.radiance.luminance(), m = em.density(ray);
+            if (std::abs(ray.flux.luminance() * m - g) > 1e-9 * g) ++c.bad_weight;
+            if (ray.source != Source::Surface && through_window(ray)) x = ray.flux.luminance();
+        }
+        sum += x;
+        sum_sq += x * x;
+    }
+    c.mean_flux = sum / n;
+    c.error = std::sqrt((sum_sq / n - c.mean_flux * c.mean_flux) / n);
+    return c;
+}
+
+class LearnedEmission : public ::testing::Test {
+  protected:
+    void SetUp() override {
+        desc_ = room();
+        scene_ = std::make_unique<Scene>(desc_);
+        sources_ = std::make_unique<LightSources>(*scene_, Sky::cie(12, 35, 190, 10000, 0),
+                                                  Sun(35, 190, 60000));
+    }
+    SceneDesc desc_;
+    std::unique_ptr<Scene> scene_;
+    std::unique_ptr<LightSources> sources_;
+};
+
+void expect_consistent(EmissionStrategy& em, const LightSources& sources, uint64_t seed) {
+    Rng rng(seed, 1);
+    train(em, sources.scene().center(), 6, rng);
+    ASSERT_GT(em.state().size(), 0u);
+    const Check learned = sample_and_check(em, rng, 400000);
+    EXPECT_EQ(learned.bad_weight, 0) << "of " << learned.samples;
+    UniformEmission uniform(sources);
+    Rng rng_u(seed, 2);
+    const Check base = sample_and_check(uniform, rng_u, 4000000);
+    const double z = (learned.mean_flux - base.mean_flux) / std::hypot(learned.error, base.error);
+    std::printf("    %s: flux through the window %.4g ± %.2g, uniform %.4g ± %.2g (z = %.2f)\n",
+                em.name().c_str(), learned.mean_flux, learned.error, base.mean_flux, base.error, z);
+    EXPECT_LT(std::abs(z), 4.0);
+}
+
+TEST_F(LearnedEmission, AdaptiveWeightsAreExact) {
+    AdaptiveEmission em(*sources_, AdaptiveEmission::kDefaultDefensive);
+    expect_consistent(em, *sources_, 11);
+}
+
+TEST_F(LearnedEmission, PortalAdaptiveWeightsAreExact) {
+    PortalAdaptiveEmission em(*sources_, PortalAdaptiveEmission::kDefaultDefensive);
+    expect_consistent(em, *sources_, 12);
+}
+
+}  // namespace
+}  // namespace fenestra
