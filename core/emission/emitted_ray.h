@@ -16,6 +16,7 @@ struct EmittedRay {
     Rgb radiance;  // g: the source's own radiance along the ray
     Source source = Source::Sky;
     uint32_t triangle = 0;  // Surface: the emitting triangle
+    uint32_t emitter = 0;   // Surface: its index among the scene's emitting triangles
     uint32_t cell = 0;      // strategy-specific index for feedback
     double flux_luminance() const { return flux.luminance(); }
 };

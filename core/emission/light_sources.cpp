@@ -45,7 +45,7 @@ EmittedRay LightSources::sample_surface(Rng& rng, double source_probability) con
     EmittedRay ray;
     ray.source = Source::Surface;
     ray.triangle = t;
-    ray.cell = static_cast<uint32_t>(k);
+    ray.emitter = static_cast<uint32_t>(k);
     ray.direction = Frame(n).to_world(sample_cosine_hemisphere(rng));
     ray.origin = p + n * scene_.epsilon();
     // Density in projected area x solid angle: pmf / area for the point, 1/(2π) for a
@@ -57,7 +57,7 @@ EmittedRay LightSources::sample_surface(Rng& rng, double source_probability) con
 }
 
 double LightSources::surface_density(const EmittedRay& ray, double source_probability) const {
-    return source_probability * surface_triangles_.pmf(ray.cell) / scene_.area(ray.triangle) /
+    return source_probability * surface_triangles_.pmf(ray.emitter) / scene_.area(ray.triangle) /
            (2 * kPi);
 }
 

@@ -90,24 +90,16 @@ def test_sensor_csv(empty_file, tmp_path):
 
 
 @pytest.mark.parametrize("emission", ["portal", "adaptive", "portal+adaptive"])
-def test_unavailable_emission_is_reported(empty_file, capfd, emission):
+def test_every_emission_renders(empty_file, emission):
+    """Each strategy of the render panel renders the room (which has a lamp, a tagged window
+    and sensors) without an error report."""
     import bpy
-    scene = scenes.build_blender(empty_file, passes=1)
+    scene = scenes.build_blender(empty_file, passes=2)
     scene.fenestra.emission = emission
-    try:
-        bpy.ops.render.render()
-    except RuntimeError as error:  # Blender turns an ERROR report into an exception here
-        message = str(error)
-    else:
-        message = capfd.readouterr().out
-    direct, camera, sensors = scenes.build_fx()
-    try:
-        fx.Session(direct, camera=camera, sensors=sensors, emission=emission)
-    except ValueError as error:
-        core_message = str(error)
-    else:  # the strategy has landed in the core: nothing to report any more
-        return
-    assert core_message in message
+    bpy.ops.render.render()
+    lux = bpy.data.objects["sensors"].data.attributes["fenestra_lux"].data
+    values = np.array([a.value for a in lux])
+    assert np.all(np.isfinite(values)) and np.all(values > 0)
 
 
 def test_no_camera_is_reported(empty_file):
