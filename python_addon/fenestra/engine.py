@@ -1,4 +1,5 @@
-"""The render engine `FENESTRA`: final renders (F12, `blender -b file.blend -E FENESTRA -f 1`).
+"""The render engine `FENESTRA`: final renders (F12, `blender -b file.blend -E FENESTRA -f 1`)
+and Rendered shading in the 3D view (engine_viewport.py).
 
 The depsgraph is exported to an fx.Scene, a progressive fx.Session runs in a worker thread
 within the time/pass budget of the render settings, and the result is published about once a
@@ -14,6 +15,7 @@ import numpy as np
 import bpy
 
 from . import _core
+from .engine_viewport import ViewportMixin
 from .export import export_depsgraph
 from .progressive import Budget, auto_exposure, format_stats, relative_noise, run_progressive
 from .properties import LUX_ATTRIBUTE
@@ -74,11 +76,14 @@ def _on_render_complete(*_args) -> None:
     flush_pending_lux()
 
 
-class FenestraRenderEngine(bpy.types.RenderEngine):
+class FenestraRenderEngine(ViewportMixin, bpy.types.RenderEngine):
+    """Final renders here; Rendered shading in the 3D view (view_update, view_draw) in
+    engine_viewport.ViewportMixin."""
     bl_idname = "FENESTRA"
     bl_label = "Fenestra"
     bl_use_preview = False  # material previews would need their own light set-up
     bl_use_eevee_viewport = True  # Material Preview shading uses EEVEE
+    bl_use_shading_nodes_custom = False  # the standard shader nodes (Principled BSDF) are mapped
     bl_use_postprocess = True
 
     def update_render_passes(self, scene=None, renderlayer=None):

@@ -144,6 +144,40 @@ class FENESTRA_OT_export_scene(bpy.types.Operator, ExportHelper):
         return {"FINISHED"}
 
 
+class FENESTRA_OT_import_scene(bpy.types.Operator):
+    """Build a Fenestra scene file (.fenestra.json) in the current scene: one object per mesh,
+    materials, portal tags, camera, sky and sun, sensors"""
+    bl_idname = "fenestra.import_scene"
+    bl_label = "Import Fenestra Scene"
+    bl_options = {"REGISTER", "UNDO"}
+
+    filepath: StringProperty(subtype="FILE_PATH")
+    filter_glob: StringProperty(default="*.fenestra.json", options={"HIDDEN"})
+
+    def invoke(self, context, _event):
+        context.window_manager.fileselect_add(self)
+        return {"RUNNING_MODAL"}
+
+    def execute(self, context):
+        import pathlib
+
+        from . import _core
+        from .importer import import_scene
+        path = pathlib.Path(bpy.path.abspath(self.filepath))
+        try:
+            fx_scene = _core.load_scene(str(path))
+            imported = import_scene(fx_scene, context.scene,
+                                    table_path=path.with_name(path.name.split(".")[0] +
+                                                              "_sky.csv"))
+        except (ValueError, RuntimeError, OSError) as error:
+            self.report({"ERROR"}, f"Fenestra: {error}")
+            return {"CANCELLED"}
+        for message in imported.warnings:
+            self.report({"WARNING"}, f"Fenestra: {message}")
+        self.report({"INFO"}, f"Imported {len(imported.objects)} objects from {path.name}")
+        return {"FINISHED"}
+
+
 def sensor_rows(obj):
     """(face, x, y, z, nx, ny, nz, lux) per face of a sensor grid, in world space."""
     from .export.mesh import matrix_array
@@ -188,7 +222,7 @@ class FENESTRA_OT_export_sensor_csv(bpy.types.Operator, ExportHelper):
 
 
 classes = (FENESTRA_OT_tag_faces, FENESTRA_OT_select_tagged, FENESTRA_OT_export_scene,
-           FENESTRA_OT_export_sensor_csv)
+           FENESTRA_OT_import_scene, FENESTRA_OT_export_sensor_csv)
 
 
 def register() -> None:

@@ -1,6 +1,5 @@
 """Fenestra's settings on Blender datablocks: `scene.fenestra` (render), `world.fenestra` (sky
 and sun), `material.fenestra`, `light.fenestra`, `object.fenestra`."""
-from __future__ import annotations
 
 import bpy
 from bpy.props import (BoolProperty, EnumProperty, FloatProperty, FloatVectorProperty,
@@ -54,6 +53,21 @@ class FenestraRenderSettings(bpy.types.PropertyGroup):
         name="Exposure", min=0.0, default=0.01, precision=5, soft_max=1.0,
         description="Combined pass = RGB in cd/m² times this (0.01: 18 cd/m² is middle grey). "
                     "The Luminance pass is always absolute")
+    viewport_pixel_size: EnumProperty(
+        name="Pixel Size", default="4",
+        items=[("1", "1x", "One film pixel per screen pixel"),
+               ("2", "2x", "A film pixel covers 2 x 2 screen pixels (4 times fewer pixels: each "
+                           "converges faster)"),
+               ("4", "4x", "4 x 4 screen pixels per film pixel"),
+               ("8", "8x", "8 x 8 screen pixels per film pixel")],
+        description="Resolution of the viewport render (Rendered shading): light tracing "
+                    "converges per pixel, so coarser pixels show the light sooner")
+    viewport_pass_limit: IntProperty(
+        name="Viewport Pass Limit", min=0, default=1000,
+        description="The viewport render stops after this many passes per view (0: never)")
+    viewport_time_limit: FloatProperty(
+        name="Viewport Time Limit", min=0.0, default=0.0, unit="TIME_ABSOLUTE",
+        description="The viewport render stops after this many seconds per view (0: never)")
 
 
 def _poll_sun_lamp(_self, obj) -> bool:
@@ -162,8 +176,25 @@ _pointers = (
 )
 
 
+def _tag_owner(self, _context) -> None:
+    """Every Fenestra setting tags its datablock for the depsgraph when it changes, so a
+    Rendered viewport (engine_viewport.view_update) sees the change: Blender does not do this
+    for add-on properties by itself."""
+    owner = self.id_data
+    if owner is not None:
+        owner.update_tag()
+
+
+def _add_update_callbacks(cls) -> None:
+    for value in getattr(cls, "__annotations__", {}).values():
+        keywords = getattr(value, "keywords", None)
+        if isinstance(keywords, dict) and "update" not in keywords:
+            keywords["update"] = _tag_owner
+
+
 def register() -> None:
     for cls in classes:
+        _add_update_callbacks(cls)
         bpy.utils.register_class(cls)
     for owner, cls in _pointers:
         owner.fenestra = PointerProperty(type=cls, name="Fenestra")

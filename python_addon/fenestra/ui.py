@@ -41,6 +41,24 @@ class RENDER_PT_fenestra_sampling(_EnginePanel, bpy.types.Panel):
         col.prop(s, "threads")
 
 
+class RENDER_PT_fenestra_viewport(_EnginePanel, bpy.types.Panel):
+    bl_label = "Viewport"
+    bl_parent_id = "RENDER_PT_fenestra_sampling"
+    bl_space_type = "PROPERTIES"
+    bl_region_type = "WINDOW"
+    bl_context = "render"
+
+    def draw(self, context):
+        s = context.scene.fenestra
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        col = layout.column(align=True)
+        col.prop(s, "viewport_pass_limit", text="Pass Limit")
+        col.prop(s, "viewport_time_limit", text="Time Limit")
+        layout.prop(s, "viewport_pixel_size")
+
+
 class RENDER_PT_fenestra_emission(_EnginePanel, bpy.types.Panel):
     bl_label = "Emission"
     bl_space_type = "PROPERTIES"
@@ -260,6 +278,7 @@ class VIEW3D_PT_fenestra_tags(bpy.types.Panel):
     def draw(self, context):
         layout = self.layout
         layout.prop(context.window_manager, "fenestra_show_tags", text="Show Tag Overlay")
+        layout.prop(context.window_manager, "fenestra_show_lux", text="Show Illuminance")
         obj = context.active_object
         if context.mode == "EDIT_MESH":
             col = layout.column(align=True)
@@ -298,7 +317,12 @@ def _export_menu_entry(self, _context):
     self.layout.operator("fenestra.export_scene", text="Fenestra Scene (.fenestra.json)")
 
 
-classes = (RENDER_PT_fenestra_sampling, RENDER_PT_fenestra_emission, RENDER_PT_fenestra_film,
+def _import_menu_entry(self, _context):
+    self.layout.operator("fenestra.import_scene", text="Fenestra Scene (.fenestra.json)")
+
+
+classes = (RENDER_PT_fenestra_sampling, RENDER_PT_fenestra_viewport, RENDER_PT_fenestra_emission,
+           RENDER_PT_fenestra_film,
            WORLD_PT_fenestra_sky, WORLD_PT_fenestra_sun, MATERIAL_PT_fenestra,
            DATA_PT_fenestra_light, OBJECT_PT_fenestra, VIEW3D_PT_fenestra_tags,
            VIEW3D_MT_fenestra_tag)
@@ -314,9 +338,11 @@ def register() -> None:
         if menu is not None:
             menu.append(_menu_entry)
     bpy.types.TOPBAR_MT_file_export.append(_export_menu_entry)
+    bpy.types.TOPBAR_MT_file_import.append(_import_menu_entry)
 
 
 def unregister() -> None:
+    bpy.types.TOPBAR_MT_file_import.remove(_import_menu_entry)
     bpy.types.TOPBAR_MT_file_export.remove(_export_menu_entry)
     for name in _menus:
         menu = getattr(bpy.types, name, None)

@@ -33,6 +33,24 @@ where the camera sees the sunlit recess through it), the corner and the north wa
 the gap itself. Sensors (normal +z): six in the inner room, four 5 cm above the floor and two
 at 0.8 m, then two in the outer room at 0.8 m (the second one in the sunbeam).
 
+Black exterior (`build(exterior_reflectance=rho)`, not written to a file): the ground and the
+outer half of the south window's reveal (y -0.2..-0.1, between the wall's outer face and the
+pane) get fx.Diffuse(rho) instead of 0.2 and 0.7; the inner half keeps 0.7 (it lies behind the
+pane, so its light has already crossed a portal). With rho = 0 every light path that reaches
+the interior crosses a marked portal on its first segment (the sky or the sun straight into the
+pane or into the doorway's hull), which is the case where portal emission with defensive
+alpha = 0 is unbiased. The argument, by reciprocity: an exterior surface can send light into a
+portal only if it is visible from the portal's outer face, looking out. From the pane (recessed
+0.1 m in the wall) one sees the sky, the ground and the outer half of the reveal, nothing else:
+the wall's outer face y = -0.2 is coplanar with the recess's mouth, and every other exterior face
+(west, east, north faces, roof and wall tops, the wall parts below ground) lies behind that plane
+or above the parapet, with the wall's solid between it and the pane. The doorway's hull is the
+box x -0.2..0 of the doorway, so its whole reveal (threshold, jambs, head) is on the hull's own
+faces: light reaching the reveal from outside crosses the hull's outer face first. From that
+outer face (x = -0.2, coplanar with the west wall's outer face) one sees only the sky and the
+ground. So the ground and the outer reveal are the only exterior surfaces that can see a
+portal; tests/python/test_portal.py checks this by casting rays out of both apertures.
+
 Two files are written:
 
 - `inner_room.fenestra.json`: portal tags as a user marks the outer room's openings, the
@@ -122,8 +140,11 @@ def leaf() -> tuple:
     return v, t[2:]  # box(): the first two triangles are the bottom face
 
 
-def build(gap_tags: bool = False) -> fx.Scene:
-    """The scene; gap_tags=False tags the outer window and doorway, True only the door gap."""
+def build(gap_tags: bool = False, exterior_reflectance: float | None = None) -> fx.Scene:
+    """The scene; gap_tags=False tags the outer window and doorway, True only the door gap.
+    exterior_reflectance=None is the committed scene; a number rho gives the ground and the
+    outer half of the window reveal (outside the pane) fx.Diffuse(rho): with rho = 0 no
+    exterior surface that can see a portal reflects light (see the module docstring)."""
     scene = fx.Scene()
     zlo, zhi = Z_WALL
     ox0, oy0, ox1, oy1 = OUTER
@@ -140,7 +161,17 @@ def build(gap_tags: bool = False) -> fx.Scene:
     scene.add_mesh(*merge(south, north_outer, west, shared, north_inner, east_inner),
                    material=fx.Diffuse(WALL), name="walls")
     # The south window's reveal is plain wall; the west doorway's is the opening's frame.
-    scene.add_mesh(*window_reveal, material=fx.Diffuse(WALL), name="window_reveal")
+    if exterior_reflectance is None:
+        scene.add_mesh(*window_reveal, material=fx.Diffuse(WALL), name="window_reveal")
+    else:
+        # The same reveal cut at the pane: its outer half is exterior, its inner half is not.
+        _, (outside,) = slab((ox0 - T, oy0 - T, zlo), (ix1 + T, WINDOW_PANE_Y, zhi), 1,
+                             holes=[WINDOW])
+        _, (inside,) = slab((ox0 - T, WINDOW_PANE_Y, zlo), (ix1 + T, oy0, zhi), 1,
+                            holes=[WINDOW])
+        scene.add_mesh(*outside, material=fx.Diffuse(exterior_reflectance),
+                       name="window_reveal_outside")
+        scene.add_mesh(*inside, material=fx.Diffuse(WALL), name="window_reveal")
     scene.add_mesh(*doorway, material=fx.Diffuse(WALL),
                    portal=_tags(doorway[1], 0 if gap_tags else 3), name="doorway_reveal")
     frame, lining = door_frame()
@@ -168,7 +199,8 @@ def build(gap_tags: bool = False) -> fx.Scene:
     footprint = [(ox0 - T - gx0, oy0 - T - gy0, ox1 + T - gx0, oy1 + T - gy0),
                  (ix0 - gx0, iy0 - T - gy0, ix1 + T - gx0, iy1 + T - gy0)]
     scene.add_mesh(*rectangle((gx0, gy0, 0.0), (GROUND, 0, 0), (0, GROUND, 0), holes=footprint),
-                   material=fx.Diffuse(GROUND_RHO), name="ground")
+                   material=fx.Diffuse(GROUND_RHO if exterior_reflectance is None
+                                       else exterior_reflectance), name="ground")
 
     scene.sky = fx.Sky.cie(12, SUN_ELEVATION, SUN_AZIMUTH, horizontal_illuminance=SKY_HORIZONTAL)
     scene.sun = fx.Sun(SUN_ELEVATION, SUN_AZIMUTH, SUN_NORMAL)

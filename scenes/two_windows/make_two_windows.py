@@ -17,6 +17,18 @@ that overlap at the corners):
   little west of south): the beam passes both windows and lands on the room's floor (the script
   prints where).
 
+Black exterior (`build(exterior_reflectance=rho)`, not written to a file): the ground and the
+outer half of the outer window's reveal (y -1.1..-1.05, between the wall's outer face and the
+pane) get fx.Diffuse(rho) instead of 0.2 and 0.7; the porch-side half keeps 0.7. With rho = 0
+every light path into the porch and the room crosses the outer pane on its first segment, so
+portal emission with defensive alpha = 0 is unbiased. By reciprocity, an exterior surface can
+send light into the outer pane only if it is visible from the pane looking out: that is the
+sky, the ground and the outer half of the reveal. The wall's outer face y = -1.1 is coplanar
+with the recess's mouth, and the side, back and roof faces (and the parapet tops) have the
+wall's solid between them and the pane. The inner pane is seen only from the porch, whose light
+has already crossed the outer pane. tests/python/test_portal.py checks this by casting rays
+out of the outer pane.
+
 The camera (64 x 48) stands in the room's north-east corner and looks down at the sunlit floor;
 `scene.region` is a rectangle inside the sun patch; 6 sensors lie on the floor (z = 0.01).
 
@@ -54,7 +66,10 @@ REGION = (22, 26, 40, 38)
 SENSORS = [(x, y, 0.01) for y in (0.75, 1.5, 2.25) for x in (1.0, 2.0)]
 
 
-def build() -> fx.Scene:
+def build(exterior_reflectance: float | None = None) -> fx.Scene:
+    """The scene. exterior_reflectance=None is the committed scene; a number rho gives the
+    ground and the outer half of the outer window's reveal fx.Diffuse(rho) (see the module
+    docstring: with rho = 0 no exterior surface that can see a portal reflects light)."""
     scene = fx.Scene()
     zlo, zhi = Z_WALL
     x0, y0, x1, y1 = ROOM
@@ -65,8 +80,19 @@ def build() -> fx.Scene:
     north, _ = slab((x0 - T, y1, zlo), (x1 + T, y1 + T, zhi), 1)
     west, _ = slab((x0 - T, py0 - 0.05, zlo), (x0, y1 + 0.05, zhi), 0)
     east, _ = slab((x1, py0 - 0.05, zlo), (x1 + T, y1 + 0.05, zhi), 0)
-    scene.add_mesh(*merge(inner, outer, north, west, east, inner_reveal, outer_reveal),
-                   material=fx.Diffuse(WALL), name="walls")
+    if exterior_reflectance is None:
+        scene.add_mesh(*merge(inner, outer, north, west, east, inner_reveal, outer_reveal),
+                       material=fx.Diffuse(WALL), name="walls")
+    else:
+        # The outer reveal cut at the pane: its outer half is exterior, the porch half is not.
+        _, (outside,) = slab((x0 - T, py0 - T, zlo), (x1 + T, PANES_Y[0], zhi), 1,
+                             holes=[OUTER_WINDOW])
+        _, (inside,) = slab((x0 - T, PANES_Y[0], zlo), (x1 + T, py0, zhi), 1,
+                            holes=[OUTER_WINDOW])
+        scene.add_mesh(*merge(inner, outer, north, west, east, inner_reveal, inside),
+                       material=fx.Diffuse(WALL), name="walls")
+        scene.add_mesh(*outside, material=fx.Diffuse(exterior_reflectance),
+                       name="outer_reveal_outside")
     for name, (wx0, wz0, wx1, wz1), y in (("window_outer", OUTER_WINDOW, PANES_Y[0]),
                                           ("window_inner", INNER_WINDOW, PANES_Y[1])):
         v, t = rectangle((wx0, y, wz0), (wx1 - wx0, 0, 0), (0, 0, wz1 - wz0))
@@ -81,7 +107,8 @@ def build() -> fx.Scene:
     gy0 = 0.5 * (py0 - T + y1 + T) - GROUND / 2
     hole = (x0 - T - gx0, py0 - T - gy0, x1 + T - gx0, y1 + T - gy0)
     scene.add_mesh(*rectangle((gx0, gy0, 0.0), (GROUND, 0, 0), (0, GROUND, 0), holes=[hole]),
-                   material=fx.Diffuse(GROUND_RHO), name="ground")
+                   material=fx.Diffuse(GROUND_RHO if exterior_reflectance is None
+                                       else exterior_reflectance), name="ground")
 
     scene.sky = fx.Sky.cie(12, SUN_ELEVATION, SUN_AZIMUTH, horizontal_illuminance=SKY_HORIZONTAL)
     scene.sun = fx.Sun(SUN_ELEVATION, SUN_AZIMUTH, SUN_NORMAL)

@@ -1,0 +1,35 @@
+"""Writes house.blend: the two-storey house of house_tagged.fenestra.json (make_house.py) as a
+Blender file for the Fenestra add-on. The same geometry (one object per mesh of the scene file,
+in its order: walls, slabs, roof, the 20 window panes `window_<facade>_<storey>_<i>`, ...),
+materials (Principled BSDF; the panes' transmissivity on their Fenestra panel), portal tags
+(every pane tagged 1, window, in the INT face attribute fenestra_portal; clear them in Edit Mode
+for the untagged house.fenestra.json), camera (160 x 120, 75 deg horizontal, in the upper SW
+bedroom), CIE sky type 12 with 15 klux and the sun at 35 deg, azimuth 235 deg, 70 klux (World >
+Fenestra, manual sun position) and the 16 sensors (the sensor-grid object `sensors`).
+scene["fenestra_region"] keeps the measurement region of the scene file.
+
+Usage (from the repository root):
+    blender -b --factory-startup --python scenes/house/make_house_blend.py [-- OUT.blend]
+    blender -b scenes/house/house.blend --addons fenestra -E FENESTRA -f 1
+"""
+import pathlib
+import sys
+
+HERE = pathlib.Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent))
+import _paths  # noqa: E402,F401  (python_addon on sys.path)
+
+import addon_utils  # noqa: E402
+
+args = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
+out = pathlib.Path(args[0]) if args else HERE / "house.blend"
+
+if addon_utils.enable("fenestra", default_set=False) is None:
+    sys.exit("make_house_blend.py: the fenestra add-on did not enable (is the core built?)")
+from fenestra.importer import write_blend  # noqa: E402
+
+imported = write_blend(HERE / "house_tagged.fenestra.json", out, render=dict(
+    emission="portal+adaptive", time_limit=30.0, pass_limit=0))
+for message in imported.warnings:
+    print(f"make_house_blend.py: {message}")
+print(f"wrote {out} ({len(imported.objects)} objects, {len(imported.materials)} materials)")

@@ -1,0 +1,125 @@
+"""Rendered shading in Blender's real window, under Xvfb (software OpenGL): a small daylit room
+with a tagged window, seen from inside toward the window. Two screenshots (kept in
+tests/artifacts/gui/): an early one after a few passes and a late one after six times as many.
+Checks: the render is not blank, the tag overlay tints the window pane blue, the late image is
+less noisy than the early one, and leaving Rendered shading stops the render thread.
+
+Runs in the headless suite (it starts its own Blender under xvfb-run); skipped when xvfb-run is
+missing. Alone: tests/blender/run_gui.sh."""
+import json
+import os
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+
+import scenes
+from conftest import ROOT, blender_binary
+
+pytestmark = [pytest.mark.blender,
+              pytest.mark.skipif(shutil.which("xvfb-run") is None, reason="needs xvfb-run")]
+
+HERE = ROOT / "tests" / "blender" / "gui"
+ARTIFACTS = ROOT / "tests" / "artifacts" / "gui"
+
+
+def make_blend(path):
+    """The daylit room of scenes.py, set up for a quick viewport, with a sensor result."""
+    import bpy
+    from fenestra.engine import flush_pending_lux
+    bpy.ops.wm.read_homefile(use_empty=True)
+    scene = scenes.build_blender(passes=2, rays_per_pass=1 << 14, threads=0)
+    bpy.ops.render.render()  # fills the sensor grid's fenestra_lux
+    flush_pending_lux()
+    s = scene.fenestra
+    s.emission = "portal"  # the tagged window
+    s.viewport_pixel_size = "4"
+    s.viewport_pass_limit = 0
+    s.rays_per_pass = 1 << 15
+    bpy.ops.wm.save_as_mainfile(filepath=str(path), compress=True)
+
+
+def load_png(path):
+    """(H, W, 3) float in 0..1, row 0 at the bottom (window coordinates)."""
+    import bpy
+    image = bpy.data.images.load(str(path))
+    try:
+        w, h = image.size
+        pixels = np.empty(w * h * 4, dtype=np.float32)
+        image.pixels.foreach_get(pixels)
+    finally:
+        bpy.data.images.remove(image)
+    return pixels.reshape(h, w, 4)[..., :3]
+
+
+def box(region, fx0, fy0, fx1, fy1):
+    """Slices of a sub-rectangle of the region, in fractions of its size."""
+    x, y, w, h = region
+    return (slice(int(y + fy0 * h), int(y + fy1 * h)), slice(int(x + fx0 * w), int(x + fx1 * w)))
+
+
+def high_frequency(luma):
+    """Mean absolute difference from the 3 x 3 box mean, over the mean: relative pixel noise."""
+    pad = np.pad(luma, 1, mode="edge")
+    blur = sum(pad[1 + dy:1 + dy + luma.shape[0], 1 + dx:1 + dx + luma.shape[1]]
+               for dy in (-1, 0, 1) for dx in (-1, 0, 1)) / 9.0
+    return float(np.abs(luma - blur).mean() / max(luma.mean(), 1e-6))
+
+
+def test_rendered_viewport_under_xvfb(addon, user_scripts):
+    if ARTIFACTS.exists():
+        shutil.rmtree(ARTIFACTS)
+    ARTIFACTS.mkdir(parents=True)
+    blend = ARTIFACTS / "daylit_room.blend"
+    make_blend(blend)
+    env = dict(os.environ, BLENDER_USER_SCRIPTS=str(user_scripts))
+    cmd = ["xvfb-run", "-a", "-s", "-screen 0 1280x800x24", blender_binary(),
+           "--factory-startup", "--addons", "fenestra", str(blend),
+           "--python", str(HERE / "viewport_driver.py"), "--", str(ARTIFACTS)]
+    run = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=150)
+    (ARTIFACTS / "blender.log").write_text(run.stdout + "\n--- stderr ---\n" + run.stderr)
+    info_path = ARTIFACTS / "info.json"
+    assert info_path.exists(), f"the driver wrote nothing; see {ARTIFACTS / 'blender.log'}"
+    info = json.loads(info_path.read_text())
+    assert "error" not in info, info.get("error")
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert "Traceback" not in run.stderr, run.stderr[-2000:]
+
+    early, late = info["shots"]["early"], info["shots"]["late"]
+    assert late["passes"] >= 4 * early["passes"] > 0
+    assert info["status_text"].startswith("Pass ")  # the header: pass, rays/s, noise, useful
+    assert "rays/s" in info["status_text"] and "useful" in info["status_text"]
+    assert info["teardown_seconds"] < 2.0
+
+    images = {name: load_png(ARTIFACTS / f"{name}.png") for name in ("early", "late")}
+    region = early["region"]
+    assert early["region"] == late["region"]
+    pane = np.array(early["pane"], dtype=np.float64)  # region coordinates of the pane corners
+    px0, py0 = pane.min(axis=0) + region[:2]
+    px1, py1 = pane.max(axis=0) + region[:2]
+    mx, my = 0.15 * (px1 - px0), 0.15 * (py1 - py0)
+    pane_slice = (slice(int(py0 + my), int(py1 - my)), slice(int(px0 + mx), int(px1 - mx)))
+    # the south wall left of the window, between the sill and the head
+    wall_x0 = (px0 - region[0]) / region[2] - 0.12
+    wall_slice = box(region, wall_x0, (py0 - region[1] + my) / region[3], wall_x0 + 0.08,
+                     (py1 - region[1] - my) / region[3])
+
+    for name, image in images.items():
+        render = image[box(region, 0.05, 0.15, 0.95, 0.85)]
+        assert render.std() > 0.03, f"{name}: the viewport looks blank"
+        background = np.array([0.224, 0.224, 0.224])  # Blender's default viewport grey
+        assert np.abs(render.mean(axis=(0, 1)) - background).max() > 0.02 or render.std() > 0.1
+        inside = image[pane_slice].reshape(-1, 3).mean(axis=0)
+        wall = image[wall_slice].reshape(-1, 3).mean(axis=0)
+        blue_inside, blue_wall = inside[2] - inside[0], wall[2] - wall[0]
+        assert blue_inside > 0.15 and blue_inside > blue_wall + 0.15, \
+            f"{name}: no window tint (pane {inside}, wall {wall})"
+
+    luma = {name: image[wall_slice] @ np.array([0.2126, 0.7152, 0.0722])
+            for name, image in images.items()}
+    noise = {name: high_frequency(v) for name, v in luma.items()}
+    info["noise"] = noise
+    info_path.write_text(json.dumps(info, indent=2))
+    assert luma["late"].mean() > 0.01, "the wall is black"
+    assert noise["late"] < 0.8 * noise["early"], noise

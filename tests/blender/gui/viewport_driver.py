@@ -1,0 +1,154 @@
+"""Runs inside Blender with a window (under Xvfb), started by test_viewport_gui.py:
+
+    blender --factory-startup --addons fenestra FILE.blend --python viewport_driver.py -- OUT_DIR
+
+Maximises the 3D view, looks from inside the room at the south wall with its tagged window,
+switches to Rendered shading (engine FENESTRA), and takes two window screenshots: an early one
+once the viewport render has a few passes, a late one several times as many passes later.
+Writes OUT_DIR/early.png, OUT_DIR/late.png and OUT_DIR/info.json (the passes at each shot, the
+3D view's region in window pixels, the window pane's corners projected into it, the header
+text), then quits. Any failure writes info.json with "error" and exits 1.
+"""
+import json
+import os
+import pathlib
+import sys
+import time
+import traceback
+
+import bpy
+from bpy_extras.view3d_utils import location_3d_to_region_2d
+from mathutils import Matrix, Vector
+
+OUT = pathlib.Path(sys.argv[sys.argv.index("--") + 1])
+EARLY_PASSES, LATE_FACTOR, TIMEOUT = 4, 6, 90.0
+WINDOW_PANE = [(1.0, 0.0, 0.75), (3.0, 0.0, 0.75), (3.0, 0.0, 2.25), (1.0, 0.0, 2.25)]
+
+start = time.monotonic()
+info = {"shots": {}}
+
+
+def finish(code):
+    (OUT / "info.json").write_text(json.dumps(info, indent=2))
+    sys.stdout.flush()
+    os._exit(code)
+
+
+def view3d():
+    window = bpy.context.window_manager.windows[0]
+    area = max((a for a in window.screen.areas if a.type == "VIEW_3D"),
+               key=lambda a: a.width * a.height)
+    region = next(r for r in area.regions if r.type == "WINDOW")
+    return window, area, region
+
+
+def setup():
+    window, area, region = view3d()
+    with bpy.context.temp_override(window=window, area=area, region=region):
+        bpy.ops.screen.screen_full_area()
+    return None
+
+
+def configure():
+    window, area, region = view3d()
+    space = area.spaces.active
+    space.overlay.show_floor = False
+    space.overlay.show_axis_x = space.overlay.show_axis_y = False
+    space.show_gizmo = False
+    space.lens = 22.0
+    rv3d = space.region_3d
+    rv3d.view_perspective = "PERSP"
+    # eye at (2, 3.6, 1.5) looking south (-y), +z up
+    rv3d.view_rotation = Matrix(((-1, 0, 0), (0, 0, 1), (0, 1, 0))).to_quaternion()
+    rv3d.view_distance = 3.0
+    rv3d.view_location = (2.0, 0.6, 1.5)
+    space.shading.type = "RENDERED"
+    return None
+
+
+def renders():
+    from fenestra import engine_viewport
+    return list(engine_viewport._renders)
+
+
+def passes():
+    rs = renders()
+    if not rs:
+        return 0
+    snap = rs[0].snapshot()
+    return 0 if snap is None else snap.stats["passes"]
+
+
+def shoot(name):
+    window, area, region = view3d()
+    path = OUT / f"{name}.png"
+    with bpy.context.temp_override(window=window, area=area, region=region):
+        bpy.ops.screen.screenshot(filepath=str(path))
+    rv3d = area.spaces.active.region_3d
+    corners = [location_3d_to_region_2d(region, rv3d, Vector(p)) for p in WINDOW_PANE]
+    info["shots"][name] = {
+        "passes": passes(), "seconds": time.monotonic() - start,
+        "state": renders()[0].state if renders() else None,
+        "window": [window.width, window.height],
+        "region": [region.x, region.y, region.width, region.height],
+        "pane": [list(c) if c is not None else None for c in corners],
+    }
+    print(f"viewport_driver: {name}: {info['shots'][name]}", flush=True)
+
+
+state = {"step": "setup"}
+
+
+def tick():
+    try:
+        elapsed = time.monotonic() - start
+        if elapsed > TIMEOUT:
+            info["error"] = f"timed out in step {state['step']} ({passes()} passes)"
+            finish(1)
+        step = state["step"]
+        if step == "setup":
+            setup()
+            state["step"] = "configure"
+        elif step == "configure":
+            configure()
+            state["step"] = "early"
+        elif step == "early":
+            rs = renders()
+            if rs and rs[0].state == "error":
+                info["error"] = f"viewport render failed: {rs[0].error}"
+                finish(1)
+            if passes() >= EARLY_PASSES:
+                time.sleep(0.3)  # let the redraw of this pass land
+                state["early_passes"] = passes()
+                state["step"] = "draw_early"
+        elif step == "draw_early":
+            shoot("early")
+            state["step"] = "late"
+        elif step == "late":
+            if passes() >= LATE_FACTOR * max(1, info["shots"]["early"]["passes"]):
+                state["step"] = "draw_late"
+        elif step == "draw_late":
+            shoot("late")
+            rs = renders()
+            info["status_text"] = rs[0].status_text if rs else None
+            # tear down: leave Rendered shading; the render must stop
+            _w, area, _r = view3d()
+            area.spaces.active.shading.type = "SOLID"
+            state["step"] = "teardown"
+            state["teardown_at"] = time.monotonic()
+        elif step == "teardown":
+            import threading
+            workers = [t.name for t in threading.enumerate() if t.name.startswith("fenestra")]
+            if not workers and not renders():
+                info["teardown_seconds"] = time.monotonic() - state["teardown_at"]
+                finish(0)
+            if time.monotonic() - state["teardown_at"] > 5:
+                info["error"] = f"viewport render still running after teardown: {workers}"
+                finish(1)
+    except Exception:
+        info["error"] = traceback.format_exc()
+        finish(1)
+    return 0.1
+
+
+bpy.app.timers.register(tick, first_interval=0.5)

@@ -1,0 +1,341 @@
+"""The viewport render without a window: the pinhole camera of a 3D view, the background render
+(restart on a new view, rebuild on a new scene, budgets, errors, teardown), which depsgraph
+updates restart it, and the sensor-grid false-colour overlay's data. The drawing itself is
+tested under Xvfb (tests/blender/gui)."""
+import math
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import scenes
+
+pytestmark = pytest.mark.blender
+
+
+def perspective(fov_x_deg, width, height, shift_x=0.0, shift_y=0.0, near=0.1, far=100.0):
+    """An OpenGL projection like Blender's window_matrix, with an off-centre shift in NDC."""
+    tx = math.tan(math.radians(fov_x_deg) / 2)
+    ty = tx * height / width
+    p = np.zeros((4, 4))
+    p[0, 0], p[1, 1] = 1 / tx, 1 / ty
+    p[0, 2], p[1, 2] = shift_x, shift_y
+    p[2, 2], p[2, 3] = -(far + near) / (far - near), -2 * far * near / (far - near)
+    p[3, 2] = -1
+    return p
+
+
+def look_at_view(position, target, up=(0, 0, 1)):
+    """World -> view matrix (camera looking down -Z, Y up)."""
+    position, target, up = (np.asarray(v, dtype=np.float64) for v in (position, target, up))
+    forward = target - position
+    forward /= np.linalg.norm(forward)
+    right = np.cross(forward, up)
+    right /= np.linalg.norm(right)
+    true_up = np.cross(right, forward)
+    inverse = np.eye(4)
+    inverse[:3, 0], inverse[:3, 1], inverse[:3, 2], inverse[:3, 3] = right, true_up, -forward, position
+    return np.linalg.inv(inverse)
+
+
+def region_pixel(view, proj, point, width, height):
+    clip = proj @ view @ np.append(point, 1.0)
+    ndc = clip[:3] / clip[3]
+    return (ndc[0] + 1) / 2 * width, (ndc[1] + 1) / 2 * height
+
+
+def film_pixel(frame, point):
+    """Where the core's camera of `frame` puts a world point: continuous film coordinates
+    (x right, y down), as Camera::project does."""
+    position, look_at, up = (np.asarray(v) for v in (frame.position, frame.look_at, frame.up))
+    forward = look_at - position
+    forward /= np.linalg.norm(forward)
+    right = np.cross(forward, up)
+    right /= np.linalg.norm(right)
+    down = np.cross(forward, right)
+    d = np.asarray(point) - position
+    z = d @ forward
+    tx = math.tan(math.radians(frame.fov) / 2)
+    ty = tx * frame.height / frame.width
+    return ((d @ right / z / tx + 1) * 0.5 * frame.width,
+            (d @ down / z / ty + 1) * 0.5 * frame.height)
+
+
+@pytest.mark.parametrize("shift", [(0.0, 0.0), (0.3, -0.2), (-0.5, 0.4)])
+@pytest.mark.parametrize("scale", [1.0, 0.5, 0.25])
+def test_view_frame_maps_points_like_the_view(shift, scale):
+    """A world point lands on the same region pixel through Blender's matrices as through the
+    core camera of the frame and the film rectangle drawn into the region."""
+    from fenestra.viewport import view_frame
+    w, h = 640, 400
+    view = look_at_view((4.6, 3.7, 1.6), (1.5, 0.0, 1.1))
+    proj = perspective(70.0, w, h, *shift)
+    frame = view_frame(view, proj, w, h, scale)
+    assert frame is not None
+    x0, y0, x1, y1 = frame.rect
+    # square film pixels, `scale` film pixels per region pixel
+    assert (x1 - x0) / frame.width == pytest.approx(1 / scale, rel=1e-6)
+    assert (y1 - y0) / frame.height == pytest.approx(1 / scale, rel=1e-6)
+    # the film covers the region
+    assert x0 <= 1e-6 and y0 <= 1e-6 and x1 >= w - 1e-6 and y1 >= h - 1e-6
+    rng = np.random.default_rng(1)
+    for _ in range(20):
+        ndc = rng.uniform(-0.95, 0.95, 2)
+        # a point on the ray through this NDC position, 3 m in front
+        inv = np.linalg.inv(proj @ view)
+        near, far = inv @ np.array([*ndc, -1, 1]), inv @ np.array([*ndc, 1, 1])
+        near, far = near[:3] / near[3], far[:3] / far[3]
+        point = near + (far - near) / np.linalg.norm(far - near) * 3.0
+        rx, ry = region_pixel(view, proj, point, w, h)
+        fx_, fy_ = film_pixel(frame, point)
+        # film (x right, y down, row 0 at the top) -> region (origin bottom-left)
+        gx = x0 + fx_ / frame.width * (x1 - x0)
+        gy = y1 - fy_ / frame.height * (y1 - y0)
+        assert gx == pytest.approx(rx, abs=1e-4)
+        assert gy == pytest.approx(ry, abs=1e-4)
+
+
+def test_view_frame_centred_is_the_region():
+    from fenestra.viewport import view_frame
+    frame = view_frame(look_at_view((0, -5, 1), (0, 0, 1)), perspective(60.0, 300, 200), 300,
+                       200, 0.5)
+    assert (frame.width, frame.height) == (150, 100)
+    assert frame.fov == pytest.approx(60.0)
+    assert frame.rect == pytest.approx((0, 0, 300, 200))
+    assert frame.position == pytest.approx((0, -5, 1))
+    assert frame.look_at == pytest.approx((0, -4, 1))
+    assert frame.up == pytest.approx((0, 0, 1))
+
+
+def test_view_frame_orthographic_is_none():
+    from fenestra.viewport import view_frame
+    ortho = np.diag([0.2, 0.3, -0.01, 1.0])
+    assert view_frame(np.eye(4), ortho, 300, 200) is None
+
+
+def test_view_frame_of_the_camera_matches_the_final_render_camera(empty_file):
+    """The camera view of the scene camera (Blender's own projection for it) gives the camera
+    the final render uses."""
+    import bpy
+    from fenestra.export.camera import convert_camera
+    from fenestra.viewport import view_frame
+    scene = scenes.build_blender(empty_file)
+    cam = scene.camera
+    cam.rotation_euler = (1.2, 0.0, 0.7)
+    bpy.context.view_layer.update()
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    w, h = scene.render.resolution_x, scene.render.resolution_y
+    proj = cam.calc_matrix_camera(depsgraph, x=w, y=h)
+    view = cam.matrix_world.inverted()
+    frame = view_frame([list(r) for r in view], [list(r) for r in proj], w, h, 1.0)
+    final = convert_camera(cam, cam.matrix_world, scene.render, lambda m: None)
+    assert (frame.width, frame.height) == (final.width, final.height)
+    assert frame.fov == pytest.approx(final.fov, abs=1e-6)
+    assert frame.position == pytest.approx(final.position, abs=1e-6)
+    direction = np.subtract(frame.look_at, frame.position)
+    final_direction = np.subtract(final.look_at, final.position)
+    assert direction == pytest.approx(final_direction / np.linalg.norm(final_direction), abs=1e-6)
+    assert np.dot(frame.up, final.up) == pytest.approx(1.0, abs=1e-6)
+
+
+# -- the background render --------------------------------------------------------------------
+
+def _frame(x=2.0, scale=0.25):
+    from fenestra.viewport import view_frame
+    return view_frame(look_at_view((x, 3.5, 1.5), (2.0, 0.0, 1.2)), perspective(70.0, 160, 120),
+                      160, 120, scale)
+
+
+def _wait(predicate, timeout=20.0):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if predicate():
+            return True
+        time.sleep(0.01)
+    return False
+
+
+OPTIONS = dict(emission="uniform", threads=2, rays_per_pass=1 << 12, seed=0)
+
+
+def test_render_runs_restarts_and_stops():
+    from fenestra.viewport import ViewportRender
+    scene, _camera, _sensors = scenes.build_fx()
+    render = ViewportRender(OPTIONS)
+    before = {t.name for t in threading.enumerate()}
+    start = time.monotonic()
+    render.rebuild(scene, _frame())
+    assert time.monotonic() - start < 0.1, "rebuild must not wait for the BVH"
+    assert _wait(lambda: render.snapshot() is not None and render.snapshot().stats["passes"] >= 3)
+    snapshot = render.snapshot()
+    assert snapshot.rgb.shape == (30, 40, 3) and snapshot.frame == _frame()
+    assert snapshot.luminance.max() > 0
+
+    # a new view: restarted with the new camera, the main thread does not wait
+    moved = _frame(x=2.5)
+    start = time.monotonic()
+    render.set_view(moved)
+    assert time.monotonic() - start < 0.05
+    assert _wait(lambda: render.snapshot().frame == moved)
+    assert render.snapshot().stats["passes"] < snapshot.stats["passes"] + 3
+    assert _wait(lambda: render.snapshot().stats["passes"] >= 2)
+
+    # another film size
+    bigger = _frame(x=2.5, scale=0.5)
+    render.set_view(bigger)
+    assert _wait(lambda: render.snapshot().frame == bigger)
+    assert render.snapshot().rgb.shape == (60, 80, 3)
+
+    start = time.monotonic()
+    assert render.stop()
+    assert time.monotonic() - start < 0.5
+    assert render.state == "stopped"
+    assert {t.name for t in threading.enumerate()} == before
+
+
+def test_render_matches_a_direct_session():
+    """The viewport's session is an ordinary one: same seed, same passes, same image."""
+    import fenestra as fx
+    from fenestra.viewport import ViewportRender
+    scene, _camera, _sensors = scenes.build_fx()
+    frame = _frame()
+    render = ViewportRender(dict(OPTIONS, threads=1), pass_limit=4)
+    render.rebuild(scene, frame)
+    assert _wait(lambda: render.state == "done")
+    got = render.snapshot()
+    render.stop()
+    session = fx.Session(scene, camera=frame.camera(), **dict(OPTIONS, threads=1))
+    session.run(passes=4)
+    assert got.stats["passes"] == 4
+    np.testing.assert_array_equal(got.luminance, session.luminance())
+
+
+def test_rebuild_replaces_the_scene_and_budgets():
+    import fenestra as fx
+    from fenestra.viewport import ViewportRender
+    scene, _camera, _sensors = scenes.build_fx()
+    render = ViewportRender(OPTIONS, pass_limit=3)
+    render.rebuild(scene, _frame())
+    assert _wait(lambda: render.state == "done")
+    assert render.snapshot().stats["passes"] == 3
+    # a done render goes on for a new view, and when the budget grows
+    render.set_view(_frame(x=2.2))
+    assert _wait(lambda: render.state == "done" and render.snapshot().frame == _frame(x=2.2))
+    render.set_limits(pass_limit=6)
+    assert _wait(lambda: render.state == "done" and render.snapshot().stats["passes"] == 6)
+
+    dark = fx.Scene()
+    dark.add_mesh(*scenes.rectangle((0, 0, 0), (4, 0, 0), (0, 4, 0)), material=fx.Diffuse(0.5))
+    render.rebuild(dark, _frame())
+    assert _wait(lambda: render.state == "done")
+    assert render.snapshot().luminance.max() == 0  # no sky, no sun
+    render.stop()
+
+
+def test_errors_are_reported_not_raised():
+    from fenestra.viewport import ViewportRender
+    scene, _camera, _sensors = scenes.build_fx()
+    render = ViewportRender(dict(OPTIONS, emission="no-such-strategy"))
+    render.rebuild(scene, _frame())
+    assert _wait(lambda: render.state == "error")
+    assert "no-such-strategy" in render.error or render.error
+    assert render.snapshot() is None
+    render.stop()
+
+
+def test_fail_then_rebuild():
+    """A scene that cannot be exported shows as an error; the next good scene renders."""
+    from fenestra.viewport import ViewportRender
+    scene, _camera, _sensors = scenes.build_fx()
+    render = ViewportRender(OPTIONS)
+    render.rebuild(scene, _frame())
+    assert _wait(lambda: render.state == "rendering")
+    render.fail("the scene has a problem")
+    assert render.state == "error" and render.error == "the scene has a problem"
+    assert render.snapshot() is None
+    render.rebuild(scene, _frame())
+    assert _wait(lambda: render.snapshot() is not None and render.snapshot().stats["passes"] > 0)
+    assert render.stop()
+
+
+def test_stop_while_building_returns():
+    """A worker still building (or never started) does not hold up the teardown."""
+    from fenestra.viewport import ViewportRender
+    scene, _camera, _sensors = scenes.build_fx()
+    render = ViewportRender(OPTIONS)
+    render.rebuild(scene, _frame())
+    start = time.monotonic()
+    render.stop()
+    assert time.monotonic() - start < 2.5
+    render.rebuild(scene, _frame())  # ignored once stopped
+    assert render.state == "stopped"
+
+
+# -- which updates restart the viewport -------------------------------------------------------
+
+def test_scene_changed_filters_updates(empty_file):
+    import bpy
+    from fenestra.engine_viewport import _settings_signature, scene_changed
+    scene = scenes.build_blender(empty_file)
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    seen = []
+
+    def handler(_scene, graph):
+        changed, state["signature"] = scene_changed(graph, state["signature"])
+        seen.append(changed)
+
+    state = {"signature": _settings_signature(scene, depsgraph)}
+    bpy.app.handlers.depsgraph_update_post.append(handler)
+    try:
+        def check(change):
+            seen.clear()
+            change()
+            bpy.context.view_layer.update()
+            return any(seen)
+
+        table = bpy.data.objects["table"]
+        assert not check(lambda: bpy.data.objects["floor"].select_set(True))
+        assert not check(lambda: setattr(scene.fenestra, "exposure", 0.5))
+        assert not check(lambda: setattr(scene.fenestra, "viewport_pixel_size", "4"))
+        assert not check(lambda: setattr(scene.camera, "location", (1.0, 1.0, 2.0)))
+        assert not check(lambda: setattr(bpy.data.objects["sensors"], "location", (0, 0, 0.1)))
+        assert check(lambda: setattr(table, "location", (0.25, 0.0, 0.0)))
+        assert check(lambda: setattr(scene.fenestra, "emission", "adaptive"))
+        assert check(lambda: setattr(scene.world.fenestra, "cie_type", 3))
+        material = bpy.data.materials["table"]
+        assert check(lambda: setattr(material.fenestra, "type", "BLACK"))
+        assert check(lambda: setattr(table.fenestra, "is_sensor_grid", True))
+        assert check(lambda: table.hide_set(True))
+    finally:
+        bpy.app.handlers.depsgraph_update_post.remove(handler)
+
+
+# -- the false-colour overlay's data ----------------------------------------------------------
+
+def test_lux_overlay_data(empty_file):
+    import bpy
+    from fenestra import overlay
+    from fenestra.engine import store_lux
+    scenes.build_blender(empty_file)
+    grid = bpy.data.objects["sensors"]
+    assert overlay.sensor_lux_triangles(grid) is None  # no result yet
+    lux = np.array([10.0, 100, 1000, 20, 200, 2000, 30, 300, 3000], dtype=np.float32)
+    assert store_lux("sensors", lux) is None
+    points, values = overlay.sensor_lux_triangles(grid)
+    assert points.shape == (9 * 2 * 3, 3) and values.shape == (54,)
+    assert sorted(set(values.tolist())) == sorted(lux.tolist())
+    assert np.allclose(points[:, 2], 0.75)
+    lo, hi = overlay.lux_scale(values)
+    assert (lo, hi) == (10.0, 3000.0)
+    t = overlay.lux_position([10.0, 3000.0, 0.0, 1e6], lo, hi)
+    assert t.tolist() == [0.0, 1.0, 0.0, 1.0]
+    colours = overlay.colour_map(np.array([0.0, 1.0]))
+    assert np.allclose(colours[0], overlay.VIRIDIS[0]) and np.allclose(colours[1], overlay.VIRIDIS[-1])
+    text = overlay.legend_text(lo, hi, values)
+    assert "10 lx" in text and "3,000 lx" in text
+    assert overlay.lux_scale(np.zeros(3)) == (1.0, 10.0)
+    grid.fenestra.is_sensor_grid = False
+    assert overlay.sensor_lux_triangles(grid) is None
+    bpy.context.window_manager.fenestra_show_lux = False  # the toggle (no handler headless)
+    bpy.context.window_manager.fenestra_show_lux = True

@@ -1,0 +1,501 @@
+"""Portal emission (Algorithm 1 of shared/METHOD.md) end to end, on the scenes of issue 3.
+
+- Unbiasedness where every light path enters through a marked portal: `two_windows` and
+  `inner_room` (window + doorway tagged) built with a black exterior
+  (`build(exterior_reflectance=0.0)`: black ground and black window reveals outside the pane;
+  the generators' docstrings argue, and `test_only_black_surfaces_see_the_portals_from_outside`
+  checks, that no other exterior surface can see a portal). With a lit exterior, defensive
+  alpha = 0 misses the light that reaches a portal after a bounce outside, by construction.
+- The article's wrong marking (`inner_room_gap`, committed scene): alpha = 0 reads too dark,
+  alpha = 0.1 recovers the light (where that can be resolved in CI time, see below).
+- A portal render of a scene without portal faces warns and is the uniform render, bit for bit.
+- On the committed inner room (ground 0.2), portal with alpha = 0.1 agrees with adaptive.
+
+Statistics. Every comparison is |a - b| < 4 sqrt(sigma_a^2 + sigma_b^2), with sigma from
+session.illuminance_error() for sensors and sqrt(sum sigma_p^2) / n over luminance_error() for
+the mean over scene.region. Each run is rendered pass by pass, so the region-mean error is
+also estimated from the spread of the per-pass region means (direct_passes = passes, so every
+pass is an independent, complete estimate); the two agree within ~10% on every run measured,
+and `test_region_error_estimate_matches_spread_over_passes` checks it where the estimate is
+well resolved. All runs use fixed seeds and 2 threads, so results are reproducible.
+
+What CI time cannot resolve (measured, 2 cores):
+- uniform in the inner room: its light passes a 2 cm gap. 26 M uniform rays give the inner
+  sensors 35-47% errors, and the region, in most runs, not one hit (two runs of 4 M and 8 M
+  rays each put a single ray there: 13.6 +- 13.5 and 7.4 +- 7.4 cd/m2 against ~0.6). About
+  10% at the inner sensors needs some 200-600 M uniform rays: 0.5-2 minutes at the ~6 M
+  rays/s of 2 idle cores, several times that on shared ones, more than this whole file's
+  budget. So uniform is compared at the two outer-room sensors only.
+- portal in the inner room: its region mean is carried by rare rays (the median pass of 65536
+  rays puts nothing there, and the per-pass values have a kurtosis of 7-9); 12.6 M rays leave
+  it at about 20%, and that is what the region comparisons below can say. The inner sensors
+  reach 3-5%.
+- adaptive in the inner room has much heavier tails: per-pass kurtosis up to ~800 at the inner
+  sensors over 67 M rays. Most runs read 10-25% low with a 2-5% error estimate and a few carry
+  a rare ray of large weight (one defensive uniform ray finding a path its learned density has
+  not), so whether its comparisons pass depends on the seed; the seeds here were fixed before
+  the results were seen.
+- portal with alpha = 0.1 and the wrong (gap-only) marking: the light that bounces in the
+  outer room before the gap is carried only by the 10% uniform rays, of which about 1 in 10^7
+  reaches the inner room. In CI time none does, so the estimate equals alpha = 0's and its
+  error estimate knows nothing of the missing part: unbiased, but only after billions of rays.
+  Its agreement is asserted at the outer-room sensors, and kept as a strict xfail for the inner
+  room (an XPASS means something changed and the marker should go).
+"""
+from __future__ import annotations
+
+import functools
+import importlib.util
+import pathlib
+import time
+
+import numpy as np
+import pytest
+
+import fenestra as fx
+from fenestra import geometry
+
+if not fx.core_available():
+    pytest.skip(f"fenestra core not built: {fx.core_import_error()}", allow_module_level=True)
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+SCENES = ROOT / "scenes"
+RAYS_PER_PASS = 1 << 16
+THREADS = 2
+K = 4.0  # sigmas
+
+# Two-sided 99.9% band of sqrt(chi2_k / k) for k = 63 (scipy.stats.chi2.ppf([5e-4, 1 - 5e-4],
+# 63) / 63): the ratio of the spread of 64 per-pass means to the true sigma of their mean
+# (more passes give a narrower band, so this one is conservative for them).
+CHI63_999 = (np.sqrt(0.51516), np.sqrt(1.69180))
+
+
+def _module(name: str, path: pathlib.Path):
+    spec = importlib.util.spec_from_file_location(f"test_portal_{name}", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+IR = _module("inner_room", SCENES / "inner_room" / "make_inner_room.py")
+TW = _module("two_windows", SCENES / "two_windows" / "make_two_windows.py")
+INNER = IR.inner_sensor_indices()                                   # 0..5
+OUTER = [i for i in range(len(IR.INNER_SENSORS) + len(IR.OUTER_SENSORS)) if i not in INNER]
+
+
+@functools.lru_cache(maxsize=None)
+def scene(key: str) -> fx.Scene:
+    if key == "tw_black":
+        return TW.build(exterior_reflectance=0.0)
+    if key == "ir_black":
+        return IR.build(exterior_reflectance=0.0)
+    if key == "ir":
+        return fx.load_scene(str(SCENES / "inner_room" / "inner_room.fenestra.json"))
+    if key == "ir_gap":
+        return fx.load_scene(str(SCENES / "inner_room" / "inner_room_gap.fenestra.json"))
+    raise KeyError(key)
+
+
+class Run:
+    """One rendered session: region mean and sensors with their errors."""
+
+    def __init__(self, scene_key, emission, defensive, passes, seed):
+        sc = scene(scene_key)
+        session = fx.Session(sc, emission=emission, defensive=defensive, seed=seed,
+                             threads=THREADS, rays_per_pass=RAYS_PER_PASS, direct_passes=passes)
+        x0, y0, x1, y1 = sc.region
+        start, prev, batches = time.perf_counter(), 0.0, []
+        for k in range(1, passes + 1):
+            assert session.run(passes=1)
+            m = float(session.luminance()[y0:y1, x0:x1].astype(np.float64).mean())
+            batches.append(k * m - (k - 1) * prev)  # this pass's own estimate
+            prev = m
+        self.seconds = time.perf_counter() - start
+        self.label = f"{scene_key} {emission} alpha={defensive}"
+        L = session.luminance()[y0:y1, x0:x1].astype(np.float64)
+        dL = session.luminance_error()[y0:y1, x0:x1].astype(np.float64)
+        self.region = L.mean()
+        self.region_sigma = np.sqrt((dL ** 2).sum()) / L.size
+        self.region_sigma_batch = np.std(batches, ddof=1) / np.sqrt(passes)
+        self.E = session.illuminance()
+        self.dE = session.illuminance_error()
+        self.stats = session.stats()
+        assert self.stats["rays_emitted"] == passes * RAYS_PER_PASS
+        assert np.isfinite(self.E).all() and np.isfinite(self.region)
+        print(f"\n{self.label}: {passes} x {RAYS_PER_PASS} rays, {self.seconds:.1f} s, "
+              f"useful {self.stats['useful_fraction']:.3g}\n"
+              f"  region {self.region:.4g} +- {self.region_sigma:.2g} (per pixel) "
+              f"+- {self.region_sigma_batch:.2g} (passes)\n"
+              f"  E  {np.array2string(self.E, precision=4, max_line_width=200)}\n"
+              f"  dE {np.array2string(self.dE, precision=2, max_line_width=200)}")
+
+    def rel(self, which):
+        """Relative errors: 'region' or an index array of sensors."""
+        if isinstance(which, str):
+            return self.region_sigma / self.region
+        return self.dE[which] / self.E[which]
+
+
+# The runs, each rendered once per module and shared by the tests (seed, passes). Passes are
+# sized for the whole file to take about 2 minutes on 2 cores.
+RUNS = {
+    "tw_black uniform": ("tw_black", "uniform", None, 256, 11),
+    "tw_black portal0": ("tw_black", "portal", 0.0, 64, 12),
+    "tw_black portal01": ("tw_black", "portal", 0.1, 64, 13),
+    "ir_black portal0": ("ir_black", "portal", 0.0, 192, 21),
+    "ir_black portal01": ("ir_black", "portal", 0.1, 192, 22),
+    "ir_black adaptive": ("ir_black", "adaptive", None, 384, 23),
+    "ir_black uniform": ("ir_black", "uniform", None, 128, 24),
+    "ir portal01": ("ir", "portal", 0.1, 192, 31),
+    "ir adaptive": ("ir", "adaptive", None, 384, 32),
+    "ir uniform": ("ir", "uniform", None, 128, 33),
+    "ir_gap portal0": ("ir_gap", "portal", 0.0, 32, 41),
+    "ir_gap portal01": ("ir_gap", "portal", 0.1, 64, 42),
+}
+
+
+@functools.lru_cache(maxsize=None)
+def run(name: str) -> Run:
+    return Run(*RUNS[name])
+
+
+def z_score(a: float, da: float, b: float, db: float) -> float:
+    s = np.hypot(da, db)
+    return abs(a - b) / s if s > 0 else (0.0 if a == b else np.inf)
+
+
+def assert_resolved(r: Run, region_rel: float, inner_rel: float):
+    """The run resolves the inner room: a positive region mean and inner sensors, with
+    relative errors below the given bounds (a bound broken by one rare, heavy ray is a
+    finding about the estimator, not noise to ignore)."""
+    assert r.region > 0 and (r.E > 0).all(), (r.label, r.region, r.E)
+    assert r.rel("region") < region_rel, (r.label, "region", r.rel("region"))
+    assert (r.rel(INNER) < inner_rel).all(), (r.label, "inner sensors", r.rel(INNER))
+
+
+def assert_agree(a: Run, b: Run, sensors, region=True):
+    """Region mean (optional) and the given sensors agree within K combined sigma."""
+    bad = []
+    if region:
+        z = z_score(a.region, a.region_sigma, b.region, b.region_sigma)
+        print(f"{a.label} vs {b.label}: region {a.region:.4g} vs {b.region:.4g}, z = {z:.2f}")
+        if not z < K:
+            bad.append(("region", a.region, a.region_sigma, b.region, b.region_sigma, z))
+    for s in sensors:
+        z = z_score(a.E[s], a.dE[s], b.E[s], b.dE[s])
+        print(f"  sensor {s}: {a.E[s]:.5g} +- {a.dE[s]:.2g} vs {b.E[s]:.5g} +- {b.dE[s]:.2g}, "
+              f"z = {z:.2f}")
+        if not z < K:
+            bad.append((f"sensor {s}", a.E[s], a.dE[s], b.E[s], b.dE[s], z))
+    assert not bad, f"{a.label} vs {b.label}, beyond {K} sigma: {bad}"
+
+
+# ---------------------------------------------------------------------------------------------
+# The black-exterior scene variants
+
+
+@pytest.mark.parametrize("gen, stem", [(IR, "inner_room"), (TW, "two_windows")],
+                         ids=["inner_room", "two_windows"])
+def test_default_build_is_the_committed_scene(gen, stem):
+    """build() with the default exterior_reflectance is the committed file, mesh for mesh."""
+    built = gen.build()
+    committed = fx.load_scene(str(SCENES / stem / f"{stem}.fenestra.json"))
+    assert built.meshes == committed.meshes
+    np.testing.assert_array_equal(built.vertices, committed.vertices)
+    np.testing.assert_array_equal(built.triangles, committed.triangles)
+    np.testing.assert_array_equal(built.portal_tags, committed.portal_tags)
+    np.testing.assert_array_equal(built.material_ids, committed.material_ids)
+    assert [repr(m) for m in built.materials] == [repr(m) for m in committed.materials]
+
+
+@pytest.mark.parametrize("gen", [IR, TW], ids=["inner_room", "two_windows"])
+def test_black_exterior_changes_only_the_exterior(gen):
+    """The variant keeps the camera, region, sensors, sky, sun and portal tags; the only meshes
+    that change are the ground and the window reveal, cut at the pane, whose outer half is the
+    only other mesh made black."""
+    base, black = gen.build(), gen.build(exterior_reflectance=0.0)
+    assert black.region == base.region
+    np.testing.assert_array_equal(black.sensors.points, base.sensors.points)
+    assert (black.camera.width, black.camera.height) == (base.camera.width, base.camera.height)
+    # The same tagged triangles (the split reveal adds untagged ones).
+    for tag in (1, 2, 3):
+        np.testing.assert_array_equal(black.triangles[black.portal_tags == tag].shape,
+                                      base.triangles[base.portal_tags == tag].shape)
+        np.testing.assert_array_equal(
+            black.vertices[black.triangles[black.portal_tags == tag]],
+            base.vertices[base.triangles[base.portal_tags == tag]])
+
+    def by_name(s):
+        return {n: (s.materials[s.material_ids[f]], s.triangles[f:f + c], s.vertices)
+                for n, f, c in s.meshes}
+
+    b, k = by_name(base), by_name(black)
+    changed = sorted(n for n in k if n not in b or repr(k[n][0]) != repr(b[n][0]))
+    outside = [n for n in k if n.endswith("_outside")]
+    assert changed == sorted(["ground", *outside]) and len(outside) == 1, changed
+    for n in changed:
+        assert k[n][0].kind == "diffuse" and max(k[n][0].reflectance) == 0.0, n
+    # Same total reveal area, split in two at the pane.
+    area = lambda s: 0.5 * np.linalg.norm(np.cross(  # noqa: E731
+        s.vertices[s.triangles[:, 1]] - s.vertices[s.triangles[:, 0]],
+        s.vertices[s.triangles[:, 2]] - s.vertices[s.triangles[:, 0]]), axis=1).sum()
+    np.testing.assert_allclose(area(black), area(base), rtol=1e-12)
+
+
+def _look_out(sc, axis, plane, a_range, z_range, n=3000, seed=1):
+    """Cast rays from uniform points on an aperture's outer face out into the world with a
+    cosine distribution, ignoring glass. By reciprocity the exterior surfaces hit are exactly
+    those that can send light into the portal. Returns {mesh name or 'sky': (count, rho)}."""
+    rng = np.random.default_rng(seed)
+    other = 1 - axis
+    p = np.zeros((n, 3))
+    p[:, axis] = plane - 1e-7
+    p[:, other] = rng.uniform(*a_range, n)
+    p[:, 2] = rng.uniform(*z_range, n)
+    u1, phi = rng.random(n), 2 * np.pi * rng.random(n)
+    d = np.zeros((n, 3))
+    d[:, axis] = -np.sqrt(1 - u1)  # every aperture here faces -x or -y
+    d[:, other], d[:, 2] = np.sqrt(u1) * np.cos(phi), np.sqrt(u1) * np.sin(phi)
+    names = np.empty(sc.triangle_count, dtype=object)
+    for name, first, count in sc.meshes:
+        names[first:first + count] = name
+    kinds = np.array([sc.materials[i].kind for i in sc.material_ids])
+    opaque = np.flatnonzero(kinds != "glass")
+    _, hit = geometry.raycast(sc.vertices, sc.triangles[opaque], p, d)
+    hits = np.where(hit >= 0, names[opaque[np.maximum(hit, 0)]], "sky").astype(str)
+    rho = {n: max(sc.materials[sc.material_ids[f]].reflectance) for n, f, _ in sc.meshes}
+    return {h: (int(c), rho.get(h, 0.0)) for h, c in zip(*np.unique(hits, return_counts=True))}
+
+
+def _apertures(gen):
+    if gen is IR:
+        (wx0, wz0, wx1, wz1), (dy0, dz0, dy1, dz1) = IR.WINDOW, IR.DOORWAY
+        return {"window pane": (1, IR.WINDOW_PANE_Y, (wx0, wx1), (wz0, wz1)),
+                "doorway hull's outer face": (0, -IR.T, (dy0, dy1), (dz0, dz1))}
+    wx0, wz0, wx1, wz1 = TW.OUTER_WINDOW
+    return {"outer pane": (1, TW.PANES_Y[0], (wx0, wx1), (wz0, wz1))}
+
+
+@pytest.mark.parametrize("gen", [IR, TW], ids=["inner_room", "two_windows"])
+def test_only_black_surfaces_see_the_portals_from_outside(gen):
+    """The docstring argument, checked: looking out of each aperture, the black-exterior variant
+    shows only the sky and black surfaces; the committed scene shows lit ones (ground 0.2, the
+    outer reveal 0.7), which is why alpha = 0 is biased there."""
+    for what, (axis, plane, a, z) in _apertures(gen).items():
+        black = _look_out(gen.build(exterior_reflectance=0.0), axis, plane, a, z)
+        print(what, "black exterior:", black)
+        assert black.get("sky", (0,))[0] > 1000
+        lit = {h: v for h, v in black.items() if h != "sky" and v[1] > 0}
+        assert not lit, f"{what}: lit exterior surfaces see the portal: {lit}"
+        base = _look_out(gen.build(), axis, plane, a, z)
+        print(what, "committed:", base)
+        assert base["ground"][0] > 500 and base["ground"][1] == pytest.approx(0.2)
+    # The pane sees the reveal outside it, which the variant blackens besides the ground.
+    axis, plane, a, z = next(iter(_apertures(gen).values()))
+    black = _look_out(gen.build(exterior_reflectance=0.0), axis, plane, a, z)
+    assert any(h.endswith("_outside") and c > 100 for h, (c, _) in black.items()), black
+
+
+# ---------------------------------------------------------------------------------------------
+# 1. two_windows, black exterior
+
+
+@pytest.mark.parametrize("alpha", ["portal0", "portal01"])
+def test_two_windows_black_exterior_portal_agrees_with_uniform(alpha):
+    """Overlapping windows (rejection by N = 2 crossings): portal with alpha = 0 and 0.1
+    agrees with uniform on the region mean and all 6 sensors. 16.8 M uniform rays give the
+    region about 1.3%, the four sunlit sensors 0.07% and the two shaded ones 0.8%. The 4-sigma
+    bands (about 0.3% sunlit, 3.4% shaded) are smaller than what the lit exterior of the
+    committed scene adds there (0.6% and 4-4.7%, measured with alpha = 0.1), so these sensors
+    would catch alpha = 0 missing the exterior's light; the region (band 5%, exterior 0.4%)
+    would not."""
+    u, p = run("tw_black uniform"), run(f"tw_black {alpha}")
+    assert u.rel("region") < 0.02 and (u.rel(np.arange(6)) < 0.012).all()
+    assert p.rel("region") < 0.006 and (p.rel(np.arange(6)) < 0.006).all()
+    assert p.stats["useful_fraction"] > 10 * u.stats["useful_fraction"]
+    assert_agree(p, u, range(6))
+
+
+@pytest.mark.parametrize("name", ["tw_black uniform", "tw_black portal0", "tw_black portal01"])
+def test_region_error_estimate_matches_spread_over_passes(name):
+    """The per-pixel formula sqrt(sum sigma_p^2) / n for the region mean against the spread of
+    the per-pass region means, inside the chi2_63 band (every run here has 64 passes or more)."""
+    r = run(name)
+    ratio = r.region_sigma_batch / r.region_sigma
+    print(name, "batch / formula:", ratio)
+    assert CHI63_999[0] < ratio < CHI63_999[1], ratio
+
+
+# ---------------------------------------------------------------------------------------------
+# 2. inner_room (window + doorway tagged), black exterior
+
+
+@pytest.mark.parametrize("a, b", [("portal0", "portal01"), ("portal0", "adaptive"),
+                                  ("portal01", "adaptive")])
+def test_inner_room_black_exterior_estimators_agree_pairwise(a, b):
+    """Portal alpha = 0, portal alpha = 0.1 and adaptive agree on the region mean and all 8
+    sensors. 12.6 M portal rays: region error about 20%, inner sensors 3-5%; 25 M adaptive
+    rays."""
+    ra, rb = run(f"ir_black {a}"), run(f"ir_black {b}")
+    for r in (ra, rb):
+        assert_resolved(r, 0.45, 0.08)
+    assert_agree(ra, rb, range(len(ra.E)))
+
+
+@pytest.mark.parametrize("other", ["portal0", "portal01", "adaptive"])
+def test_inner_room_black_exterior_uniform_agrees_at_outer_sensors(other):
+    """Uniform against the others at the two outer-room sensors only (8.4 M uniform rays: about
+    1% there). Its inner sensors would need 200-600 M rays for ~10% (module docstring)."""
+    u, r = run("ir_black uniform"), run(f"ir_black {other}")
+    assert (u.rel(OUTER) < 0.02).all()
+    assert_agree(u, r, OUTER, region=False)
+
+
+# ---------------------------------------------------------------------------------------------
+# 3. wrong marking: only the gap under the door (committed inner_room_gap, lit exterior)
+
+
+def _correct():
+    """The right marking on the same committed scene: portal alpha = 0.1 (inner_room)."""
+    return run("ir portal01")
+
+
+def test_wrong_marking_alpha0_reads_too_dark():
+    """alpha = 0 with the gap marking is darker than the right answer by far more than 4 sigma
+    at every sensor, and its region mean is well below (not by 4 sigma: the right answer's
+    region is only known to ~20% in CI time). The measured ratios, about 0.45 at the inner
+    sensors and 0.35 for the region, are not the article's 1/5.7: in this scene about half
+    of the light through the gap reaches it straight from the sky or sun, which the gap
+    marking does emit. Measured with alpha = 0 and the gap marking (region 0.22 cd/m2): without
+    the sun 0.08 (the sunbeam through the window lands on the slot's lining, 0.3% of the
+    beam), with the doorway blocked outside 0.18 (the low western sky through the open doorway
+    into the slot). See the strict xfail below."""
+    g, c = run("ir_gap portal0"), _correct()
+    ratio_region = g.region / c.region
+    ratios = g.E / c.E
+    print(f"gap alpha=0 / correct: region {ratio_region:.3f} "
+          f"(correct {c.region:.3g} +- {c.region_sigma:.2g}), "
+          f"sensors {np.array2string(ratios, precision=3)}, "
+          f"inner mean {ratios[INNER].mean():.3f} (article: 1/5.7 = {1 / 5.7:.3f})")
+    assert g.rel("region") < 0.1 and (g.rel(INNER) < 0.03).all()
+    for s in range(len(g.E)):
+        assert c.E[s] - g.E[s] > K * np.hypot(c.dE[s], g.dE[s]), (s, g.E[s], c.E[s])
+    assert ratio_region < 2 / 3 and (ratios[INNER] < 2 / 3).all()
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "scene: the gap marking also captures the direct sun on the slot's lining and the western "
+    "sky through the doorway, about half of the inner room's light; measured ratio ~0.5, the "
+    "article's 5.7x needs a scene whose gap sees no daylight directly"))
+def test_wrong_marking_alpha0_below_one_third():
+    """The issue's expectation: alpha = 0 with the gap marking reads < 1/3 of the right answer
+    on the region mean and at every inner sensor (the article saw 5.7x)."""
+    g, c = run("ir_gap portal0"), _correct()
+    print("ratios", g.region / c.region, g.E[INNER] / c.E[INNER])
+    assert g.region < c.region / 3
+    assert (g.E[INNER] < c.E[INNER] / 3).all()
+
+
+def test_wrong_marking_alpha01_agrees_at_outer_sensors():
+    """alpha = 0.1 with the gap marking: at the outer-room sensors, where the uniform part
+    resolves the light that alpha = 0 never emits, it agrees with the right marking and with
+    uniform, while alpha = 0 is off by far more than 4 sigma."""
+    g01, g0, c, u = run("ir_gap portal01"), run("ir_gap portal0"), _correct(), run("ir uniform")
+    assert (g01.rel(OUTER) < 0.06).all()
+    assert_agree(g01, c, OUTER, region=False)
+    assert_agree(g01, u, OUTER, region=False)
+    assert_agree(c, u, OUTER, region=False)
+    for s in OUTER:
+        assert c.E[s] - g0.E[s] > K * np.hypot(c.dE[s], g0.dE[s]), (s, g0.E[s], c.E[s])
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "unresolvable in CI time: the light bouncing in the outer room before the gap is carried "
+    "only by the 10% uniform rays, ~1 in 10^7 of which reach the inner room; alpha = 0.1 then "
+    "reads alpha = 0's value with an error estimate that cannot know the missing part"))
+def test_wrong_marking_alpha01_agrees_in_inner_room():
+    """The issue's expectation, inner room: alpha = 0.1 with the gap marking agrees with the
+    right marking within 4 sigma on the region mean and at every inner sensor."""
+    assert_agree(run("ir_gap portal01"), _correct(), INNER)
+
+
+# ---------------------------------------------------------------------------------------------
+# 4. no portal faces
+
+
+def _untagged_room(tags: bool):
+    """A 3 x 3 x 2.5 m room with a glazed south window and ground, no face tagged (tags=True
+    passes explicit all-zero tag arrays, tags=False passes portal=None)."""
+    W, D, H = 3.0, 3.0, 2.5
+    x0, z0, x1, z1 = 0.75, 0.9, 2.25, 2.1
+    s = fx.Scene()
+
+    def add(mesh, material, name):
+        s.add_mesh(*mesh, material=material, name=name,
+                   portal=np.zeros(len(mesh[1]), dtype=np.int32) if tags else None)
+
+    add(geometry.rectangle((0, 0, 0), (W, 0, 0), (0, D, 0)), fx.Diffuse(0.5), "floor")
+    add(geometry.rectangle((0, 0, H), (W, 0, 0), (0, D, 0)), fx.Diffuse(0.7), "ceiling")
+    add(geometry.rectangle((0, 0, 0), (W, 0, 0), (0, 0, H), holes=[(x0, z0, x1, z1)]),
+        fx.Diffuse(0.6), "south wall")
+    add(geometry.merge(geometry.rectangle((0, D, 0), (W, 0, 0), (0, 0, H)),
+                       geometry.rectangle((0, 0, 0), (0, D, 0), (0, 0, H)),
+                       geometry.rectangle((W, 0, 0), (0, D, 0), (0, 0, H))),
+        fx.Diffuse(0.6), "walls")
+    add(geometry.rectangle((x0, 0, z0), (x1 - x0, 0, 0), (0, 0, z1 - z0)),
+        fx.Glass(1.52, 0.96), "window")
+    add(geometry.rectangle((-2, -4, 0), (7, 0, 0), (0, 9, 0), holes=[(2, 4, 5, 7)]),
+        fx.Diffuse(0.2), "ground")
+    s.sky = fx.Sky.cie(12, 40, 200, horizontal_illuminance=10000)
+    s.sun = fx.Sun(40, 200, 60000)
+    return s
+
+
+@pytest.mark.parametrize("tags", [False, True], ids=["portal=None", "all-zero tags"])
+@pytest.mark.parametrize("alpha", [None, 0.0, 0.5])
+def test_no_portal_faces_warns_and_renders_uniform_bit_for_bit(tags, alpha):
+    """Without portal faces `portal` emits with `uniform` and says so in stats()["warnings"].
+    It is the same strategy drawing from the same random stream (PortalEmission delegates
+    sample() to its UniformEmission and neither learns), so the images, sensors and errors
+    are bit-identical to emission="uniform" with the same seed, whatever alpha."""
+    sc = _untagged_room(tags)
+    assert not sc.portal_tags.any()
+    camera = fx.Camera((1.5, 2.8, 1.4), (1.5, 0.0, 1.1), fov=75, width=16, height=12)
+    sensors = fx.Sensors(np.array([[0.75, 1.0, 0.85], [1.5, 1.5, 0.85]]),
+                         np.array([[0, 0, 1.0], [0, 0, 1.0]]))
+    out = {}
+    for emission in ("uniform", "portal"):
+        s = fx.Session(sc, camera=camera, sensors=sensors, emission=emission,
+                       defensive=alpha if emission == "portal" else None, seed=5,
+                       threads=THREADS, rays_per_pass=1 << 14)
+        s.run(passes=4)
+        out[emission] = s
+    u, p = out["uniform"], out["portal"]
+    warnings = p.stats()["warnings"]
+    assert any("no portal faces" in w and "uniform" in w for w in warnings), warnings
+    assert not any("portal" in w for w in u.stats()["warnings"])
+    assert p.stats()["emission"] == "portal"
+    assert u.illuminance().min() > 100 and u.luminance().max() > 0
+    for f in ("luminance", "luminance_error", "image", "illuminance", "illuminance_error"):
+        assert getattr(p, f)().tobytes() == getattr(u, f)().tobytes(), f
+    assert p.stats()["useful_fraction"] == u.stats()["useful_fraction"]
+
+
+# ---------------------------------------------------------------------------------------------
+# 5. committed inner_room (ground 0.2): portal alpha = 0.1 against adaptive
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "adaptive, issue 4: on the inner room its learned density does not find the sky -> doorway "
+    "-> 2 cm slot paths, which are left to its 20% uniform rays (about 1e-7 reach the room); "
+    "over 16 seeds it reads 0.64x portal at 8M rays with error bars that cannot know the "
+    "missing part, rising with run length (heavy-tailed, not biased in expectation)"))
+def test_committed_inner_room_portal_alpha01_agrees_with_adaptive():
+    """Both are unbiased for any marking: they agree on the region mean and all 8 sensors, and
+    adaptive agrees with uniform at the outer sensors. Both runs must resolve the inner room
+    (region < 45%, inner sensors < 8%) for the comparison to mean anything."""
+    p, a, u = run("ir portal01"), run("ir adaptive"), run("ir uniform")
+    assert_agree(a, u, OUTER, region=False)
+    for r in (p, a):
+        assert_resolved(r, 0.45, 0.08)
+    assert_agree(p, a, range(len(p.E)))
