@@ -240,17 +240,7 @@ int Portals::crossings(Vec3 ray_origin, Vec3 direction, std::vector<PortalCrossi
     const Vec3 origin = ray_origin - origin_;
     CountingContext ctx;
     rtcInitIntersectContext(&ctx.context);
-    RTCRayHit rh{};
-    rh.ray.org_x = static_cast<float>(origin.x);
-    rh.ray.org_y = static_cast<float>(origin.y);
-    rh.ray.org_z = static_cast<float>(origin.z);
-    rh.ray.dir_x = static_cast<float>(direction.x);
-    rh.ray.dir_y = static_cast<float>(direction.y);
-    rh.ray.dir_z = static_cast<float>(direction.z);
-    rh.ray.tnear = 0;
-    rh.ray.tfar = std::numeric_limits<float>::infinity();
-    rh.ray.mask = 0xFFFFFFFF;
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    RTCRayHit rh = embree_ray(origin, direction, 0.0, std::numeric_limits<double>::infinity());
     rtcIntersect1(rtc_scene_.get(), &ctx.context, &rh);
     if (where) {
         where->assign(ctx.seen.begin(), ctx.seen.begin() + std::min(ctx.count, kMaxCrossings));

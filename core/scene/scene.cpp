@@ -14,23 +14,6 @@ namespace {
 // Glass panes a shadow ray may cross before it is treated as blocked.
 constexpr int kMaxGlassCrossings = 32;
 
-RTCRayHit make_ray(Vec3 o, Vec3 d, double tnear, double tfar) {
-    RTCRayHit rh{};
-    rh.ray.org_x = static_cast<float>(o.x);
-    rh.ray.org_y = static_cast<float>(o.y);
-    rh.ray.org_z = static_cast<float>(o.z);
-    rh.ray.dir_x = static_cast<float>(d.x);
-    rh.ray.dir_y = static_cast<float>(d.y);
-    rh.ray.dir_z = static_cast<float>(d.z);
-    rh.ray.tnear = static_cast<float>(tnear);
-    rh.ray.tfar = tfar == std::numeric_limits<double>::infinity()
-                      ? std::numeric_limits<float>::infinity()
-                      : static_cast<float>(tfar);
-    rh.ray.mask = 0xFFFFFFFF;
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    return rh;
-}
-
 }  // namespace
 
 Scene::Scene(const SceneDesc& desc)
@@ -105,7 +88,7 @@ Hit Scene::intersect(Vec3 o, Vec3 d, double tnear, double tfar) const {
     if (ray_log_) record(o, d, tnear, tfar, false);
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
-    RTCRayHit rh = make_ray(o, d, tnear, tfar);
+    RTCRayHit rh = embree_ray(o, d, tnear, tfar);
     rtcIntersect1(rtc_scene_.get(), &ctx, &rh);
     Hit h;
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return h;
@@ -124,7 +107,7 @@ double Scene::transmittance(Vec3 o, Vec3 d, double distance) const {
         if (ray_log_) record(o, d, 0.0, tfar, true);
         RTCIntersectContext ctx;
         rtcInitIntersectContext(&ctx);
-        RTCRay ray = make_ray(o, d, 0.0, tfar).ray;
+        RTCRay ray = embree_ray(o, d, 0.0, tfar).ray;
         rtcOccluded1(rtc_scene_.get(), &ctx, &ray);
         return ray.tfar < 0 ? 0.0 : 1.0;
     }
