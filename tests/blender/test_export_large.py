@@ -1,8 +1,6 @@
-"""Exporting a 1-million-triangle scene takes under 3 s (issue 5). The scene: one 500 x 1000
-quad grid (1 M triangles), plus 10 instances of a 10k-triangle mesh with a modifier-free
-object (instancing must reuse the triangulation)."""
-import time
-
+"""Exporting a 1-million-triangle scene: one 500 x 1000 quad grid (1 M triangles), plus 10
+instances of a 10k-triangle mesh (instancing must reuse the triangulation). Its speed (issue 5:
+under 3 s) is measured by bench/blender_export.py, not here: tests do not time things."""
 import numpy as np
 import pytest
 
@@ -30,7 +28,7 @@ def grid_mesh(name, nx, ny):
     return mesh
 
 
-def test_one_million_triangles_under_3_s(empty_file):
+def test_one_million_triangles_with_instances(empty_file):
     import bpy
     from fenestra.export import export_depsgraph
     scene = empty_file
@@ -44,11 +42,6 @@ def test_one_million_triangles_under_3_s(empty_file):
     cam = bpy.data.objects.new("cam", bpy.data.cameras.new("cam"))
     scene.collection.objects.link(cam)
     scene.camera = cam
-    depsgraph = bpy.context.evaluated_depsgraph_get()
-    start = time.perf_counter()
-    exported = export_depsgraph(depsgraph)
-    seconds = time.perf_counter() - start
-    print(f"\nexported {exported.triangle_count} triangles in {seconds:.2f} s")
+    exported = export_depsgraph(bpy.context.evaluated_depsgraph_get())
     assert exported.triangle_count == 1_000_000 + 10 * 10_000
     assert exported.scene.triangle_count == 1_100_000
-    assert seconds < 3.0
