@@ -80,7 +80,6 @@ void Session::restart(std::optional<Camera> camera) {
 }
 
 bool Session::run(int passes, double seconds) {
-    cancel_requested_ = false;
     const auto start = Clock::now();
     {
         std::lock_guard<std::mutex> lock(results_mutex_);
@@ -103,6 +102,8 @@ bool Session::run(int passes, double seconds) {
         }
         ++done;
     }
+    // A cancel is consumed by the run it stopped (or that started after it).
+    cancelled = cancel_requested_.exchange(false) || cancelled;
     std::lock_guard<std::mutex> lock(results_mutex_);
     seconds_ += elapsed();
     run_start_.reset();

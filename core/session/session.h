@@ -55,7 +55,8 @@ class Session {
     // be unset, < 0; with neither, one pass), or until cancel(). A pass interrupted by cancel
     // or by the time limit is discarded. Returns false when cancelled.
     bool run(int passes, double seconds);
-    // Thread-safe; run() returns within a fraction of a second.
+    // Thread-safe: the run under way, or the next one if none is (a cancel just before run()
+    // starts is not lost), returns within a fraction of a second.
     void cancel() { cancel_requested_ = true; }
     // Starts the render over, with a new camera when given (the viewport after a view change),
     // keeping the traced scene and what the emission strategy learned. Not during run().

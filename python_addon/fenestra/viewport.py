@@ -213,7 +213,7 @@ class ViewportRender:
         for worker in self._threads:
             while worker.is_alive() and time.monotonic() < deadline:
                 if session is not None:
-                    session.cancel()  # again: a run() that had not started yet resets it
+                    session.cancel()  # until the worker is gone: each cancel stops one run
                 worker.join(0.02)
         alive = any(t.is_alive() for t in self._threads)
         self._threads = [t for t in self._threads if t.is_alive()]

@@ -40,3 +40,14 @@ def test_stats_are_live_during_run_and_cancel_is_prompt():
     assert time.monotonic() - t0 < 0.2
     assert live["seconds"] > 0.5 and live["rays_per_second"] > 0
     assert s.stats()["seconds"] < 5
+
+
+def test_cancel_before_run_is_not_lost():
+    """A cancel that lands just before run() starts stops that run; the next run is normal."""
+    scene = fx.load_scene(str(SCENE))
+    s = fx.Session(scene, rays_per_pass=1 << 14)
+    s.cancel()
+    assert s.run(passes=5) is False
+    assert s.stats()["passes"] == 0
+    assert s.run(passes=1) is True
+    assert s.stats()["passes"] == 1
