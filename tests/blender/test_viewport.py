@@ -178,7 +178,8 @@ def test_render_runs_restarts_and_stops():
     render.set_view(moved)
     assert time.monotonic() - start < 0.05
     assert _wait(lambda: render.snapshot().frame == moved)
-    assert render.snapshot().stats["passes"] < snapshot.stats["passes"] + 3
+    # Restarted, not continued: the session's clock began at the view change.
+    assert render.snapshot().stats["seconds"] <= time.monotonic() - start + 0.05
     assert _wait(lambda: render.snapshot().stats["passes"] >= 2)
 
     # another film size
