@@ -11,27 +11,38 @@ KINDS = (("WINDOW", "Window", "MESH_PLANE"), ("DOOR", "Door", "MESH_GRID"),
          ("OPENING", "Opening", "MOD_SOLIDIFY"), ("NONE", "Clear", "X"))
 
 
+def _split(layout):
+    """A panel's layout with Blender's property split, as the built-in panels use."""
+    layout.use_property_split = True
+    layout.use_property_decorate = False
+    return layout
+
+
 class _EnginePanel:
+    """A properties-editor panel shown for the Fenestra engine (as Cycles' ButtonsPanel)."""
     COMPAT_ENGINES = {ENGINE}
+    bl_space_type = "PROPERTIES"
+    bl_region_type = "WINDOW"
 
     @classmethod
     def poll(cls, context):
         return context.engine in cls.COMPAT_ENGINES
+
+    def split_layout(self):
+        """The panel's layout with Blender's property split, as the built-in panels use."""
+        layout = _split(self.layout)
+        return layout
 
 
 # -- render properties ------------------------------------------------------------------------
 
 class RENDER_PT_fenestra_sampling(_EnginePanel, bpy.types.Panel):
     bl_label = "Sampling"
-    bl_space_type = "PROPERTIES"
-    bl_region_type = "WINDOW"
     bl_context = "render"
 
     def draw(self, context):
         s = context.scene.fenestra
-        layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
+        layout = _split(self.layout)
         col = layout.column(align=True)
         col.prop(s, "time_limit")
         col.prop(s, "pass_limit")
@@ -44,15 +55,11 @@ class RENDER_PT_fenestra_sampling(_EnginePanel, bpy.types.Panel):
 class RENDER_PT_fenestra_viewport(_EnginePanel, bpy.types.Panel):
     bl_label = "Viewport"
     bl_parent_id = "RENDER_PT_fenestra_sampling"
-    bl_space_type = "PROPERTIES"
-    bl_region_type = "WINDOW"
     bl_context = "render"
 
     def draw(self, context):
         s = context.scene.fenestra
-        layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
+        layout = _split(self.layout)
         col = layout.column(align=True)
         col.prop(s, "viewport_pass_limit", text="Pass Limit")
         col.prop(s, "viewport_time_limit", text="Time Limit")
@@ -61,15 +68,11 @@ class RENDER_PT_fenestra_viewport(_EnginePanel, bpy.types.Panel):
 
 class RENDER_PT_fenestra_emission(_EnginePanel, bpy.types.Panel):
     bl_label = "Emission"
-    bl_space_type = "PROPERTIES"
-    bl_region_type = "WINDOW"
     bl_context = "render"
 
     def draw(self, context):
         s = context.scene.fenestra
-        layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
+        layout = _split(self.layout)
         layout.prop(s, "emission")
         row = layout.row(heading="Defensive")
         row.prop(s, "use_defensive", text="")
@@ -83,15 +86,11 @@ class RENDER_PT_fenestra_emission(_EnginePanel, bpy.types.Panel):
 
 class RENDER_PT_fenestra_film(_EnginePanel, bpy.types.Panel):
     bl_label = "Film"
-    bl_space_type = "PROPERTIES"
-    bl_region_type = "WINDOW"
     bl_context = "render"
 
     def draw(self, context):
         s = context.scene.fenestra
-        layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
+        layout = _split(self.layout)
         layout.prop(s, "use_auto_exposure")
         sub = layout.column()
         sub.active = not s.use_auto_exposure
@@ -104,8 +103,6 @@ class RENDER_PT_fenestra_film(_EnginePanel, bpy.types.Panel):
 
 class WORLD_PT_fenestra_sky(_EnginePanel, bpy.types.Panel):
     bl_label = "Sky"
-    bl_space_type = "PROPERTIES"
-    bl_region_type = "WINDOW"
     bl_context = "world"
 
     @classmethod
@@ -114,9 +111,7 @@ class WORLD_PT_fenestra_sky(_EnginePanel, bpy.types.Panel):
 
     def draw(self, context):
         s = context.world.fenestra
-        layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
+        layout = _split(self.layout)
         layout.prop(s, "sky_model")
         if s.sky_model == "CIE":
             layout.prop(s, "cie_type")
@@ -128,8 +123,6 @@ class WORLD_PT_fenestra_sky(_EnginePanel, bpy.types.Panel):
 
 class WORLD_PT_fenestra_sun(_EnginePanel, bpy.types.Panel):
     bl_label = "Sun"
-    bl_space_type = "PROPERTIES"
-    bl_region_type = "WINDOW"
     bl_context = "world"
 
     @classmethod
@@ -141,9 +134,7 @@ class WORLD_PT_fenestra_sun(_EnginePanel, bpy.types.Panel):
 
     def draw(self, context):
         s = context.world.fenestra
-        layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
+        layout = _split(self.layout)
         layout.prop(s, "sun_position")
         if s.sun_position == "LAMP":
             layout.prop(s, "sun_object")
@@ -180,8 +171,6 @@ class WORLD_PT_fenestra_sun(_EnginePanel, bpy.types.Panel):
 
 class MATERIAL_PT_fenestra(_EnginePanel, bpy.types.Panel):
     bl_label = "Fenestra"
-    bl_space_type = "PROPERTIES"
-    bl_region_type = "WINDOW"
     bl_context = "material"
 
     @classmethod
@@ -190,9 +179,7 @@ class MATERIAL_PT_fenestra(_EnginePanel, bpy.types.Panel):
 
     def draw(self, context):
         s = context.material.fenestra
-        layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
+        layout = _split(self.layout)
         layout.prop(s, "type")
         if s.type in {"AUTO", "DIFFUSE", "EMITTER"}:
             row = layout.row(heading="Reflectance")
@@ -211,8 +198,6 @@ class MATERIAL_PT_fenestra(_EnginePanel, bpy.types.Panel):
 
 class DATA_PT_fenestra_light(_EnginePanel, bpy.types.Panel):
     bl_label = "Fenestra"
-    bl_space_type = "PROPERTIES"
-    bl_region_type = "WINDOW"
     bl_context = "data"
 
     @classmethod
@@ -221,9 +206,7 @@ class DATA_PT_fenestra_light(_EnginePanel, bpy.types.Panel):
 
     def draw(self, context):
         light = context.light
-        layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
+        layout = _split(self.layout)
         if light.type != "SUN":
             layout.label(text="Only Sun lamps are used (for the sun's direction)", icon="INFO")
             return
@@ -233,8 +216,6 @@ class DATA_PT_fenestra_light(_EnginePanel, bpy.types.Panel):
 
 class OBJECT_PT_fenestra(_EnginePanel, bpy.types.Panel):
     bl_label = "Fenestra"
-    bl_space_type = "PROPERTIES"
-    bl_region_type = "WINDOW"
     bl_context = "object"
 
     @classmethod
@@ -244,9 +225,7 @@ class OBJECT_PT_fenestra(_EnginePanel, bpy.types.Panel):
 
     def draw(self, context):
         obj = context.object
-        layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
+        layout = _split(self.layout)
         layout.prop(obj.fenestra, "is_sensor_grid")
         if obj.fenestra.is_sensor_grid:
             attribute = obj.data.attributes.get(LUX_ATTRIBUTE)
