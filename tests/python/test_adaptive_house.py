@@ -1,0 +1,240 @@
+"""Issue 4 on the article's house (scenes/house/make_house.py): the learned emission densities
+are unbiased against `uniform` over the camera's measurement region and at every sensor, while
+the density is rebuilt after every pass.
+
+- `adaptive` on `house` (no portal tags), its position quadtrees refining during the run;
+- `adaptive` on `house_snow` (ground ρ 0.85: much of the light enters after a reflection from
+  the ground, which a density learned from the first passes must not lose);
+- `portal+adaptive` on `house_tagged` (every window tagged), and on `house`, where it has no
+  portal faces, says so and is `adaptive` (bit for bit), so it agrees as `adaptive` does.
+  Skipped while the core says the strategy is "not available".
+
+Agreement is |a - b| <= 4 hypot(σa, σb), σ from luminance_error() / illuminance_error() (for the
+region mean sqrt(Σσ²)/n: pixels are independent tallies, which test_unbiased checks). Each σ is
+asserted small enough to make that meaningful: ≤ 3% at every sensor, ≤ 4% on the region mean
+(REGION_MAX_REL_SIGMA). The two sides of a comparison use different seeds, so their direct
+light (gathered from the receivers, the same for every strategy) is independent too. Pass
+counts, not seconds, so the numbers depend only on the seeds and the thread count.
+"""
+import pathlib
+import time
+
+import numpy as np
+import pytest
+
+import fenestra as fx
+
+if not fx.core_available():
+    pytest.skip(f"fenestra core not built: {fx.core_import_error()}", allow_module_level=True)
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+HOUSE_DIR = ROOT / "scenes" / "house"
+
+RAYS_PER_PASS = 1 << 16
+# The region (the bedroom's north wall, out of the sun) is the expensive part. With `uniform`
+# only about one pass in five puts light on it (median per-pass contribution 0). With
+# `adaptive` the bulk is well sampled, but ~10% of the mean arrives about once per 40 passes
+# on rays of the defensive share (weight ~ 1/0.2 of uniform's) along paths the learned density
+# neglects. Measured σ² x passes per pass of 2^16 rays (cd²/m⁴): house uniform 6.1e5,
+# adaptive 3.4e5; snow uniform 7.8e5, adaptive 4.1e5; means ~530 and ~655 cd/m². 3% on the
+# region would take ~2400 + 1300 passes per scene, ~2 min of 2 cores per scene, hence 4%.
+# `portal+adaptive` traces ~0.4 M rays/s here; with every exterior surface black (all light
+# then crosses a pane on its first segment) it reaches σ ≤ 1.1% at every sensor and 0.7% on
+# the region in 200 passes, so 300 passes are ample for a strategy without a heavy tail.
+REGION_MAX_REL_SIGMA = 0.04
+SENSOR_MAX_REL_SIGMA = 0.03
+PASSES = {
+    ("house", "uniform"): 1800,
+    ("house", "adaptive"): 1000,
+    ("house_snow", "uniform"): 1500,
+    ("house_snow", "adaptive"): 800,
+    ("house_tagged", "portal+adaptive"): 300,
+}
+SEEDS = {"uniform": 1001, "adaptive": 2002, "portal+adaptive": 3003}
+MIN_REBUILDS = 10  # the density is rebuilt after every pass
+
+
+class Render:
+    """What one session measured, kept after the session is gone."""
+
+    def __init__(self, scene, stem, emission, seed, passes):
+        s = fx.Session(scene, emission=emission, seed=seed, rays_per_pass=RAYS_PER_PASS)
+        self.stem, self.emission, self.passes = stem, emission, passes
+        self.state_before = dict(s.stats()["emission_state"])
+        t = time.perf_counter()
+        assert s.run(passes=passes)
+        self.seconds = time.perf_counter() - t
+        x0, y0, x1, y1 = scene.region
+        lum = s.luminance()[y0:y1, x0:x1].astype(np.float64)
+        err = s.luminance_error()[y0:y1, x0:x1].astype(np.float64)
+        self.region, self.region_sigma = lum.mean(), np.sqrt((err ** 2).sum()) / err.size
+        self.E = np.asarray(s.illuminance(), dtype=np.float64)
+        self.sE = np.asarray(s.illuminance_error(), dtype=np.float64)
+        self.stats = s.stats()
+        print(f"\n{stem} {emission}: {passes} passes in {self.seconds:.1f} s "
+              f"({self.stats['rays_per_second'] / 1e6:.2f} Mrays/s), region "
+              f"{self.region:.1f} ± {self.region_sigma:.1f} cd/m² "
+              f"({100 * self.region_sigma / self.region:.1f}%), sensors σ ≤ "
+              f"{100 * np.max(self.sE / self.E):.2f}%, useful fraction "
+              f"{self.stats['useful_fraction']:.4f}, state {self.stats['emission_state']}")
+
+
+def render(scene, stem, emission):
+    return Render(scene, stem, emission, SEEDS[emission], PASSES[(stem, emission)])
+
+
+def assert_agrees(ref, run):
+    """Region mean and every sensor of `run` within 4σ of `ref`, each σ small enough."""
+    sigma = np.hypot(ref.region_sigma, run.region_sigma)
+    z_region = (run.region - ref.region) / sigma
+    z_sensors = (run.E - ref.E) / np.hypot(ref.sE, run.sE)
+    print(f"{run.stem}: region {ref.emission} {ref.region:.1f} ± {ref.region_sigma:.1f}, "
+          f"{run.emission} {run.region:.1f} ± {run.region_sigma:.1f} cd/m², z = {z_region:+.2f}")
+    for i, (a, sa, b, sb, z) in enumerate(zip(ref.E, ref.sE, run.E, run.sE, z_sensors)):
+        print(f"  sensor {i:2d}: {a:9.1f} ± {sa:6.1f}  {b:9.1f} ± {sb:6.1f} lux  z = {z:+.2f}")
+
+    assert ref.region > 0 and run.region > 0 and np.all(ref.E > 0) and np.all(run.E > 0)
+    problems = []  # all of them at once: a σ too large and a disagreement tell apart
+    for r in (ref, run):
+        if r.region_sigma > REGION_MAX_REL_SIGMA * r.region:
+            problems.append(f"{r.emission}: region σ {r.region_sigma:.2f} of {r.region:.2f} "
+                            f"cd/m² ({100 * r.region_sigma / r.region:.1f}%) after {r.passes} "
+                            f"passes, more than {100 * REGION_MAX_REL_SIGMA:.0f}%")
+        big = np.flatnonzero(r.sE > SENSOR_MAX_REL_SIGMA * r.E)
+        if big.size:
+            problems.append(f"{r.emission}: sensors {big.tolist()} have σ/E "
+                            f"{np.round(100 * r.sE[big] / r.E[big], 2).tolist()}% after "
+                            f"{r.passes} passes, more than {100 * SENSOR_MAX_REL_SIGMA:.0f}%")
+    if abs(z_region) > 4:
+        problems.append(f"region: {ref.emission} {ref.region:.2f} ± {ref.region_sigma:.2f}, "
+                        f"{run.emission} {run.region:.2f} ± {run.region_sigma:.2f} cd/m², "
+                        f"z = {z_region:+.2f}")
+    bad = np.flatnonzero(np.abs(z_sensors) > 4)
+    if bad.size:
+        problems.append(
+            f"sensors beyond 4σ: {bad.tolist()}, z = {np.round(z_sensors[bad], 2).tolist()}, "
+            f"{ref.emission} {np.round(ref.E[bad], 1).tolist()} ± "
+            f"{np.round(ref.sE[bad], 1).tolist()}, {run.emission} "
+            f"{np.round(run.E[bad], 1).tolist()} ± {np.round(run.sE[bad], 1).tolist()} lux")
+    assert not problems, "\n".join(problems)
+
+
+def assert_learned_and_rebuilt(run, uniform):
+    """The run rebuilt its density after each of at least MIN_REBUILDS passes, refined it
+    (more cells than at the start), within its memory bound, and the learned density is in use:
+    emitted rays reach the camera or a sensor at least 5x as often as with `uniform` (else the
+    agreement would be `uniform` against itself)."""
+    st, before, state = run.stats, run.state_before, run.stats["emission_state"]
+    assert st["emission"] == run.emission
+    assert st["passes"] == run.passes >= MIN_REBUILDS
+    assert before["learned"] == 0.0 and state["learned"] == 1.0
+    assert state["cells"] > before["cells"], ("the learned density never refined", before, state)
+    assert 0 < state["cells_with_data"] <= state["cells"]
+    assert 0 < state["memory_bytes"] <= state["memory_bound_bytes"]
+    learned = np.mean(st["useful_fraction_per_pass"][-10:])
+    assert learned >= 5 * uniform.stats["useful_fraction"], (learned, uniform.stats)
+
+
+@pytest.fixture(scope="module")
+def scenes():
+    return {stem: fx.load_scene(str(HOUSE_DIR / f"{stem}.fenestra.json"))
+            for stem in ("house", "house_tagged", "house_snow")}
+
+
+@pytest.fixture(scope="module")
+def uniform_house(scenes):
+    """The reference for `house` and `house_tagged` (the same scene but for the tags, which
+    `uniform` ignores; test_portal_adaptive_agrees_with_uniform_on_the_tagged_house checks)."""
+    return render(scenes["house"], "house", "uniform")
+
+
+@pytest.fixture(scope="module")
+def adaptive_house(scenes):
+    return render(scenes["house"], "house", "adaptive")
+
+
+def test_adaptive_agrees_with_uniform_on_the_house(scenes, uniform_house, adaptive_house):
+    assert not scenes["house"].portal_tags.any()
+    assert_learned_and_rebuilt(adaptive_house, uniform_house)
+    assert_agrees(uniform_house, adaptive_house)
+
+
+def test_adaptive_agrees_with_uniform_on_the_snow_house(scenes):
+    """Ground ρ 0.85: light reflected by the snow enters through every window."""
+    scene = scenes["house_snow"]
+    assert not scene.portal_tags.any()
+    uniform = render(scene, "house_snow", "uniform")
+    run = render(scene, "house_snow", "adaptive")
+    assert_learned_and_rebuilt(run, uniform)
+    assert_agrees(uniform, run)
+
+
+def _portal_adaptive_or_skip(scene):
+    try:
+        fx.Session(scene, emission="portal+adaptive", seed=0, rays_per_pass=RAYS_PER_PASS)
+    except ValueError as e:
+        if "not available" in str(e):
+            pytest.skip(f"emission 'portal+adaptive': {e}")
+        raise
+
+
+def _same_but_tags(a, b):
+    """The two scenes differ in their portal tags only, and `uniform` renders them bit for bit
+    the same."""
+    for attr in ("vertices", "triangles", "material_ids"):
+        np.testing.assert_array_equal(getattr(a, attr), getattr(b, attr), err_msg=attr)
+    assert [repr(m) for m in a.materials] == [repr(m) for m in b.materials]
+    assert repr(a.sky) == repr(b.sky) and repr(a.sun) == repr(b.sun)
+    assert tuple(a.region) == tuple(b.region)
+    out = []
+    for scene in (a, b):
+        s = fx.Session(scene, emission="uniform", seed=9, rays_per_pass=1 << 14)
+        s.run(passes=3)
+        out.append([getattr(s, f)().tobytes() for f in ("image", "illuminance")])
+    assert out[0] == out[1]
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "portal+adaptive, issue 4: light that reaches the panes after a bounce outside is emitted "
+    "only by its 2% uniform share at ~50x uniform's weight; over 6 seeds the region reads ~10% "
+    "low with a reported σ of 0.3-0.7% (with a black exterior it agrees). Mixing the learned "
+    "portal density with `adaptive` instead of `portal` is the likely fix"))
+def test_portal_adaptive_agrees_with_uniform_on_the_tagged_house(scenes, request):
+    """Every window tagged, and the house is light-tight but for its panes; part of the light
+    still reaches them after a bounce outside (reveals, facade, roof, ground), which only the
+    defensive share emits. Unbiased means that light is in the estimate and in its σ."""
+    tagged = scenes["house_tagged"]
+    _portal_adaptive_or_skip(tagged)
+    assert tagged.portal_tags.any() and not scenes["house"].portal_tags.any()
+    _same_but_tags(scenes["house"], tagged)
+    uniform_house = request.getfixturevalue("uniform_house")
+    run = render(tagged, "house_tagged", "portal+adaptive")
+    assert not any("no portal faces" in w for w in run.stats["warnings"]), run.stats["warnings"]
+    assert_learned_and_rebuilt(run, uniform_house)
+    assert_agrees(uniform_house, run)
+
+
+def test_portal_adaptive_without_portal_faces_warns_and_agrees(scenes, request):
+    """No portal faces: a warning, and `adaptive` itself (the same rays from the same seed,
+    learning and rebuilding alike), so it agrees with `uniform` exactly when `adaptive` does:
+    the full comparison is run on the `adaptive` render."""
+    scene = scenes["house"]
+    _portal_adaptive_or_skip(scene)
+    out = {}
+    for emission in ("adaptive", "portal+adaptive"):
+        s = fx.Session(scene, emission=emission, seed=SEEDS["adaptive"], rays_per_pass=1 << 15)
+        s.run(passes=MIN_REBUILDS + 2)
+        out[emission] = s
+    pa, ad = out["portal+adaptive"], out["adaptive"]
+    st = pa.stats()
+    assert st["emission"] == "portal+adaptive"
+    assert any("no portal faces" in w for w in st["warnings"]), st["warnings"]
+    assert not ad.stats()["warnings"]
+    assert st["emission_state"] == ad.stats()["emission_state"]
+    assert st["emission_state"]["learned"] == 1.0
+    for f in ("luminance", "luminance_error", "illuminance", "illuminance_error"):
+        assert getattr(pa, f)().tobytes() == getattr(ad, f)().tobytes(), f
+    assert st["useful_fraction_per_pass"] == ad.stats()["useful_fraction_per_pass"]
+    uniform_house = request.getfixturevalue("uniform_house")
+    adaptive_house = request.getfixturevalue("adaptive_house")
+    assert_agrees(uniform_house, adaptive_house)
