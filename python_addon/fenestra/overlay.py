@@ -160,11 +160,16 @@ def _visible_lux(context) -> dict:
     return out
 
 
+def _shown_lux(context) -> dict:
+    """The sensor grids with lux to draw, when the overlay is on; else empty."""
+    if not getattr(context.window_manager, "fenestra_show_lux", False):
+        return {}
+    return _visible_lux(context)
+
+
 def _draw_lux() -> None:
     context = bpy.context
-    if not getattr(context.window_manager, "fenestra_show_lux", False):
-        return
-    grids = _visible_lux(context)
+    grids = _shown_lux(context)
     if not grids:
         return
     import gpu
@@ -210,9 +215,7 @@ def legend_text(lo: float, hi: float, values) -> str:
 def _draw_lux_legend() -> None:
     """The colour bar and the range, in the bottom-left corner of the 3D view."""
     context = bpy.context
-    if not getattr(context.window_manager, "fenestra_show_lux", False):
-        return
-    grids = _visible_lux(context)
+    grids = _shown_lux(context)
     if not grids:
         return
     import blf

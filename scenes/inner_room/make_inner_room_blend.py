@@ -19,19 +19,7 @@ import sys
 
 HERE = pathlib.Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
-import _paths  # noqa: E402,F401  (python_addon on sys.path)
+from _blend import write_scene_blend  # noqa: E402
 
-import addon_utils  # noqa: E402
-
-args = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
-out = pathlib.Path(args[0]) if args else HERE / "inner_room.blend"
-
-if addon_utils.enable("fenestra", default_set=False) is None:
-    sys.exit("make_inner_room_blend.py: the fenestra add-on did not enable (is the core built?)")
-from fenestra.importer import write_blend  # noqa: E402
-
-imported = write_blend(HERE / "inner_room.fenestra.json", out, render=dict(
-    emission="portal+adaptive", time_limit=20.0, pass_limit=0))
-for message in imported.warnings:
-    print(f"make_inner_room_blend.py: {message}")
-print(f"wrote {out} ({len(imported.objects)} objects, {len(imported.materials)} materials)")
+write_scene_blend(HERE / "inner_room.fenestra.json", HERE / "inner_room.blend",
+                  emission="portal+adaptive", time_limit=20.0, pass_limit=0)
