@@ -5,7 +5,7 @@ Geometry (metres; +x east, +y north, +z up; floor level z = 0; walls 0.2 m thick
 
 - Outer room, interior x 0..6, y 0..5, z 0..3. A large glazed window in the south wall
   (x 1..5, z 0.9..2.4, one pane of fx.Glass(1.52, 0.96) in the middle of the wall, y = -0.1)
-  and an open doorway without a leaf in the west wall (y 3.6..4.6, z 0..2.2).
+  and an open doorway without a leaf at the east end of the north wall (x 4.9..5.9, z 0..2.2).
 - Inner room, interior x 6.2..10.2, y 0..4, z 0..3, east of the outer room; the two share the
   wall x 6..6.2. No windows. Its door (y 1.5..2.4, z 0..2.1) in the shared wall is closed by a
   Diffuse leaf 4 cm thick (x 6.14..6.18, inset 2 cm from the inner room's face) whose bottom edge
@@ -13,24 +13,39 @@ Geometry (metres; +x east, +y north, +z up; floor level z = 0; walls 0.2 m thick
   into the inner room. Walls are boxes that overlap at the corners (same material where their
   faces coincide) and run past the floor and roof slabs, so no seam is open.
 - Ground: a 30 x 30 m square at z = 0 with a hole exactly under the building's footprint.
-- Materials (Diffuse): walls 0.7, ceilings 0.8, floors 0.35, the door leaf and the lining of
-  the slot under it 0.5, ground 0.2.
+- Materials (Diffuse): walls 0.7, ceilings 0.8, floors 0.35, the door leaf 0.5, the dark
+  lining of the slot under it (the rubber threshold strip, the leaf's bottom edge and the
+  2 cm of jamb beside them) 0.1, ground 0.2.
 - Sky: CIE type 12 (clear), sun at 32 deg elevation, azimuth 225 deg (south-west),
   E_hz(sky) = 15 klux, E_n(sun) = 70 klux.
 
 Light path. The sun enters through the south window heading north-east and lays its patch on
 the outer room's floor in front of the shared wall, partly up the wall and into the door's
-recess (`python3 make_inner_room.py` prints where). Light reflected in the outer room passes
-the slot under the leaf (it is too flat for the direct sun: at 32 deg the beam drops 3.5 cm over
-the slot's 4 cm depth, the slot is 2 cm high) and lights a fan of the inner room's floor
-in front of the door (most of it within half a metre) and a low band of the far walls.
+recess (`python3 make_inner_room.py` prints where). Light reflected in the outer room, above
+all by the sunlit recess and floor in front of the leaf, passes the slot under the leaf and
+lights a fan of the inner room's floor in front of the door and a low band of the far walls.
+
+What the slot sees directly, and so what a marking of the gap alone emits (the article's wrong
+marking, which reads 5.7x too dark because the rest "arrives after bouncing in the outer room";
+here 0.18 = 1/5.4 at the inner sensors, tests/python/test_portal.py):
+- The sun, on the lining: at 32 deg the beam drops 3.5 cm over the slot's 4 cm depth, so it
+  lands on the threshold strip just inside (0.3% of the beam): about 4/5 of the gap-only
+  reading. The lining is dark so that this stays small; lined like the leaf (0.5) it was some
+  40% of the inner room's light.
+- The low south-western sky through the lower window (about 1/5): the slot's 1:2 aspect passes
+  only directions within atan(0.5 cos theta) of the horizontal, which reach the window's sill
+  only for x < 4.3.
+- The doorway hardly at all: from the slot, the north wall's east end is seen past the door
+  recess's jambs only west of x ~5.5 and below ~0.3 m, so the northern sky shows as a sliver at
+  the horizon (blocking the doorway changes the gap-only reading by under 1%).
 
 Camera (160 x 120): at (8.9, 0.5, 1.5) in the inner room, looking north-west to the right of the
 door: the door wall fills the left of the frame (the leaf, and the gap as a thin bright line
 where the camera sees the sunlit recess through it), the corner and the north wall the right.
-`scene.region` = (44, 74, 68, 86) is the floor just in front of the door's northern half
-(x 6.4..7.0, y 1.8..2.5), where most of the light through the gap lands; it does not include
-the gap itself. Sensors (normal +z): six in the inner room, four 5 cm above the floor and two
+`scene.region` = (112, 48, 160, 64) is the low band of the north wall (y = 4, x 7.1..8.4,
+z 0.1..0.6) right of the door, where the fan of light rising through the gap lands first (the
+slot passes only directions within ~26 deg of the horizontal); it does not include the gap
+itself. Sensors (normal +z): six in the inner room, four 5 cm above the floor and two
 at 0.8 m, then two in the outer room at 0.8 m (the second one in the sunbeam).
 
 Black exterior (`build(exterior_reflectance=rho)`, not written to a file): the ground and the
@@ -45,17 +60,28 @@ portal only if it is visible from the portal's outer face, looking out. From the
 the wall's outer face y = -0.2 is coplanar with the recess's mouth, and every other exterior face
 (west, east, north faces, roof and wall tops, the wall parts below ground) lies behind that plane
 or above the parapet, with the wall's solid between it and the pane. The doorway's hull is the
-box x -0.2..0 of the doorway, so its whole reveal (threshold, jambs, head) is on the hull's own
+box y 5..5.2 of the doorway, so its whole reveal (threshold, jambs, head) is on the hull's own
 faces: light reaching the reveal from outside crosses the hull's outer face first. From that
-outer face (x = -0.2, coplanar with the west wall's outer face) one sees only the sky and the
-ground. So the ground and the outer reveal are the only exterior surfaces that can see a
-portal; tests/python/test_portal.py checks this by casting rays out of both apertures.
+outer face (y = 5.2, coplanar with the north wall's outer face) one sees only the sky and the
+ground: the inner room's walls end at y = 4.2, behind that plane, and the roof and wall tops are
+behind the north wall's solid. So the ground and the outer reveal are the only exterior
+surfaces that can see a portal; tests/python/test_portal.py checks this by casting rays out of
+both apertures.
+
+Test-only variant (`build(gap=WIDE_GAP, ground=SMALL_GROUND)`, not written to a file): the leaf
+raised to leave a 2 m gap and the ground cut to 12 x 12 m. With the 2 cm gap, the light that
+bounces in the outer room before the gap reaches the inner room under a gap-only marking only
+through the defensive uniform rays, about 1 in 10^7 of them; the wide gap and the smaller scene
+(the uniform disk covers the scene's bounding sphere: 240 instead of 1400 m^2) make that
+measurable in seconds, so tests/python/test_portal.py uses the variant to show that alpha = 0.1
+recovers that light and alpha = 0 does not. Both knobs change the cost of the defensive rays,
+not the estimator.
 
 Two files are written:
 
 - `inner_room.fenestra.json`: portal tags as a user marks the outer room's openings, the
   article's "toward the outer door and window": the window pane is tagged 1 (window), and the
-  reveal of the open west doorway (threshold, both jambs and head, one connected group) is
+  reveal of the open north doorway (threshold, both jambs and head, one connected group) is
   tagged 3 (opening), so its convex hull is the doorway's box, whose inner and outer faces span
   the aperture.
 - `inner_room_gap.fenestra.json`: the same scene, with the article's wrong marking "toward the
@@ -88,20 +114,21 @@ OUTER = (0.0, 0.0, 6.0, 5.0)         # interior x0, y0, x1, y1
 INNER = (6.2, 0.0, 10.2, 4.0)
 WINDOW = (1.0, 0.9, 5.0, 2.4)        # south wall: x0, z0, x1, z1
 WINDOW_PANE_Y = -0.1
-DOORWAY = (3.6, 0.0, 4.6, 2.2)       # west wall, open: y0, z0, y1, z1
+DOORWAY = (4.9, 0.0, 5.9, 2.2)       # north wall, open: x0, z0, x1, z1
 DOOR = (1.5, 0.0, 2.4, 2.1)          # shared wall x 6..6.2: y0, z0, y1, z1
 LEAF_X = (6.14, 6.18)                # leaf thickness, 2 cm in from the inner room's face
 GAP = 0.02                           # the leaf's bottom edge above the threshold
-GROUND = 30.0
+GROUND = 30.0                        # side of the ground square
+WIDE_GAP, SMALL_GROUND = 2.0, 12.0   # the test-only variant (module docstring)
 
 SUN_ELEVATION, SUN_AZIMUTH = 32.0, 225.0
 SKY_HORIZONTAL, SUN_NORMAL = 15000.0, 70000.0
 
-WALL, CEILING, FLOOR, LEAF, GROUND_RHO = 0.7, 0.8, 0.35, 0.5, 0.2
+WALL, CEILING, FLOOR, LEAF, LINING, GROUND_RHO = 0.7, 0.8, 0.35, 0.5, 0.1, 0.2
 
 CAMERA = dict(position=(8.9, 0.5, 1.5), look_at=(6.7, 2.9, 0.2), fov=65.0, width=160,
               height=120)
-REGION = (44, 74, 68, 86)
+REGION = (112, 48, 160, 64)
 
 INNER_SENSORS = [(6.5, 1.95, 0.05), (7.0, 2.3, 0.05), (7.6, 1.6, 0.05), (8.5, 2.6, 0.05),
                  (7.5, 3.0, 0.8), (9.2, 1.2, 0.8)]
@@ -112,13 +139,13 @@ def _tags(triangles: np.ndarray, tag: int) -> np.ndarray:
     return np.full(len(triangles), tag, dtype=np.int32)
 
 
-def door_frame() -> tuple[tuple, tuple]:
+def door_frame(gap: float = GAP) -> tuple[tuple, tuple]:
     """The interior door's reveal (jambs, head, threshold) without the faces that line the gap,
     and those faces: the slot under the leaf, welded into one connected group."""
     y0, z0, y1, z1 = DOOR
     wx0, wx1 = OUTER[2], INNER[0]
     lx0, lx1 = LEAF_X
-    slot = (lx0 - wx0, 0.0, lx1 - wx0, GAP)    # in each jamb's (x, z) from its corner
+    slot = (lx0 - wx0, 0.0, lx1 - wx0, gap)    # in each jamb's (x, z) from its corner
     frame = merge(
         rectangle((wx0, y0, z1), (wx1 - wx0, 0, 0), (0, y1 - y0, 0)),                    # head
         rectangle((wx0, y0, z0), (wx1 - wx0, 0, 0), (0, y1 - y0, 0),                     # threshold
@@ -127,24 +154,27 @@ def door_frame() -> tuple[tuple, tuple]:
           for y in (y0, y1)])
     lining = weld(merge(
         rectangle((lx0, y0, z0), (lx1 - lx0, 0, 0), (0, y1 - y0, 0)),          # threshold strip
-        rectangle((lx0, y0, z0 + GAP), (lx1 - lx0, 0, 0), (0, y1 - y0, 0)),    # leaf's bottom
-        *[rectangle((lx0, y, z0), (lx1 - lx0, 0, 0), (0, 0, GAP)) for y in (y0, y1)]))
+        rectangle((lx0, y0, z0 + gap), (lx1 - lx0, 0, 0), (0, y1 - y0, 0)),    # leaf's bottom
+        *[rectangle((lx0, y, z0), (lx1 - lx0, 0, 0), (0, 0, gap)) for y in (y0, y1)]))
     return frame, lining
 
 
-def leaf() -> tuple:
+def leaf(gap: float = GAP) -> tuple:
     """The door leaf's box without its bottom face (that one lines the gap)."""
     y0, _, y1, z1 = DOOR
     lx0, lx1 = LEAF_X
-    v, t = box((lx0, y0, GAP), (lx1, y1, z1))
+    v, t = box((lx0, y0, gap), (lx1, y1, z1))
     return v, t[2:]  # box(): the first two triangles are the bottom face
 
 
-def build(gap_tags: bool = False, exterior_reflectance: float | None = None) -> fx.Scene:
+def build(gap_tags: bool = False, exterior_reflectance: float | None = None, gap: float = GAP,
+          ground: float = GROUND) -> fx.Scene:
     """The scene; gap_tags=False tags the outer window and doorway, True only the door gap.
     exterior_reflectance=None is the committed scene; a number rho gives the ground and the
     outer half of the window reveal (outside the pane) fx.Diffuse(rho): with rho = 0 no
-    exterior surface that can see a portal reflects light (see the module docstring)."""
+    exterior surface that can see a portal reflects light (see the module docstring).
+    gap and ground (the slot's height under the leaf, the ground square's side) make the
+    test-only variant of the module docstring; the committed files use the defaults."""
     scene = fx.Scene()
     zlo, zhi = Z_WALL
     ox0, oy0, ox1, oy1 = OUTER
@@ -153,14 +183,15 @@ def build(gap_tags: bool = False, exterior_reflectance: float | None = None) -> 
     # Walls: solid slabs; those that end against another wall run 0.1 m into it.
     south, (window_reveal,) = slab((ox0 - T, oy0 - T, zlo), (ix1 + T, oy0, zhi), 1,
                                    holes=[WINDOW])
-    north_outer, _ = slab((ox0 - T, oy1, zlo), (ox1 + T, oy1 + T, zhi), 1)
-    west, (doorway,) = slab((ox0 - T, oy0 - 0.1, zlo), (ox0, oy1 + 0.1, zhi), 0, holes=[DOORWAY])
+    north_outer, (doorway,) = slab((ox0 - T, oy1, zlo), (ox1 + T, oy1 + T, zhi), 1,
+                                   holes=[DOORWAY])
+    west, _ = slab((ox0 - T, oy0 - 0.1, zlo), (ox0, oy1 + 0.1, zhi), 0)
     shared, _ = slab((ox1, oy0 - 0.1, zlo), (ix0, oy1 + 0.1, zhi), 0, holes=[DOOR])
     north_inner, _ = slab((ix0 - 0.1, iy1, zlo), (ix1 + T, iy1 + T, zhi), 1)
     east_inner, _ = slab((ix1, iy0 - 0.1, zlo), (ix1 + T, iy1 + 0.1, zhi), 0)
     scene.add_mesh(*merge(south, north_outer, west, shared, north_inner, east_inner),
                    material=fx.Diffuse(WALL), name="walls")
-    # The south window's reveal is plain wall; the west doorway's is the opening's frame.
+    # The south window's reveal is plain wall; the north doorway's is the opening's frame.
     if exterior_reflectance is None:
         scene.add_mesh(*window_reveal, material=fx.Diffuse(WALL), name="window_reveal")
     else:
@@ -174,11 +205,11 @@ def build(gap_tags: bool = False, exterior_reflectance: float | None = None) -> 
         scene.add_mesh(*inside, material=fx.Diffuse(WALL), name="window_reveal")
     scene.add_mesh(*doorway, material=fx.Diffuse(WALL),
                    portal=_tags(doorway[1], 0 if gap_tags else 3), name="doorway_reveal")
-    frame, lining = door_frame()
+    frame, lining = door_frame(gap)
     scene.add_mesh(*frame, material=fx.Diffuse(WALL), name="door_frame")
-    scene.add_mesh(*lining, material=fx.Diffuse(LEAF),
+    scene.add_mesh(*lining, material=fx.Diffuse(LINING),
                    portal=_tags(lining[1], 3 if gap_tags else 0), name="door_gap_lining")
-    scene.add_mesh(*leaf(), material=fx.Diffuse(LEAF), name="door_leaf")
+    scene.add_mesh(*leaf(gap), material=fx.Diffuse(LEAF), name="door_leaf")
 
     wx0, wz0, wx1, wz1 = WINDOW
     pane = rectangle((wx0, WINDOW_PANE_Y, wz0), (wx1 - wx0, 0, 0), (0, 0, wz1 - wz0))
@@ -194,11 +225,11 @@ def build(gap_tags: bool = False, exterior_reflectance: float | None = None) -> 
     # The threshold of the shared wall's door is the wall's own slab below it (door_frame).
 
     # Ground at floor level, with a hole exactly under the walls' outer footprint.
-    gx0 = 0.5 * (ox0 - T + ix1 + T) - GROUND / 2
-    gy0 = 0.5 * (oy0 - T + oy1 + T) - GROUND / 2
+    gx0 = 0.5 * (ox0 - T + ix1 + T) - ground / 2
+    gy0 = 0.5 * (oy0 - T + oy1 + T) - ground / 2
     footprint = [(ox0 - T - gx0, oy0 - T - gy0, ox1 + T - gx0, oy1 + T - gy0),
                  (ix0 - gx0, iy0 - T - gy0, ix1 + T - gx0, iy1 + T - gy0)]
-    scene.add_mesh(*rectangle((gx0, gy0, 0.0), (GROUND, 0, 0), (0, GROUND, 0), holes=footprint),
+    scene.add_mesh(*rectangle((gx0, gy0, 0.0), (ground, 0, 0), (0, ground, 0), holes=footprint),
                    material=fx.Diffuse(GROUND_RHO if exterior_reflectance is None
                                        else exterior_reflectance), name="ground")
 

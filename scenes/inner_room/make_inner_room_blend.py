@@ -1,7 +1,7 @@
 """Writes inner_room.blend: the inner room of inner_room.fenestra.json (make_inner_room.py) as a
 Blender file for the Fenestra add-on. The same geometry (one object per mesh of the scene file,
 in its order), materials (Principled BSDF; the glass's transmissivity on its Fenestra panel),
-portal tags (the INT face attribute fenestra_portal: the south pane 1, the west doorway's reveal
+portal tags (the INT face attribute fenestra_portal: the south pane 1, the north doorway's reveal
 3), camera (160 x 120, 65 deg horizontal), CIE sky type 12 with 15 klux and the sun at 32 deg,
 azimuth 225 deg, 70 klux (World > Fenestra, manual sun position) and the eight sensors (the
 sensor-grid object `sensors`, one 10 cm square per sensor). scene["fenestra_region"] keeps the

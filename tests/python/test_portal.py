@@ -6,8 +6,10 @@
   the generators' docstrings argue, and `test_only_black_surfaces_see_the_portals_from_outside`
   checks, that no other exterior surface can see a portal). With a lit exterior, defensive
   alpha = 0 misses the light that reaches a portal after a bounce outside, by construction.
-- The article's wrong marking (`inner_room_gap`, committed scene): alpha = 0 reads too dark,
-  alpha = 0.1 recovers the light (where that can be resolved in CI time, see below).
+- The article's wrong marking (`inner_room_gap`, committed scene): alpha = 0 reads far too
+  dark (0.18 of the right answer at the inner sensors, 0.11 for the region; the article saw
+  1/5.7 = 0.175). alpha = 0.1 recovers the light: at the outer-room sensors of the committed
+  scene, and everywhere on the test-only wide-gap variant of make_inner_room.py (see below).
 - A portal render of a scene without portal faces warns and is the uniform render, bit for bit.
 - On the committed inner room (ground 0.2), portal with alpha = 0.1 agrees with adaptive.
 
@@ -20,27 +22,27 @@ and `test_region_error_estimate_matches_spread_over_passes` checks it where the 
 well resolved. All runs use fixed seeds and 2 threads, so results are reproducible.
 
 What CI time cannot resolve (measured, 2 cores):
-- uniform in the inner room: its light passes a 2 cm gap. 26 M uniform rays give the inner
-  sensors 35-47% errors, and the region, in most runs, not one hit (two runs of 4 M and 8 M
-  rays each put a single ray there: 13.6 +- 13.5 and 7.4 +- 7.4 cd/m2 against ~0.6). About
-  10% at the inner sensors needs some 200-600 M uniform rays: 0.5-2 minutes at the ~6 M
-  rays/s of 2 idle cores, several times that on shared ones, more than this whole file's
-  budget. So uniform is compared at the two outer-room sensors only.
-- portal in the inner room: its region mean is carried by rare rays (the median pass of 65536
-  rays puts nothing there, and the per-pass values have a kurtosis of 7-9); 12.6 M rays leave
-  it at about 20%, and that is what the region comparisons below can say. The inner sensors
-  reach 3-5%.
-- adaptive in the inner room has much heavier tails: per-pass kurtosis up to ~800 at the inner
-  sensors over 67 M rays. Most runs read 10-25% low with a 2-5% error estimate and a few carry
-  a rare ray of large weight (one defensive uniform ray finding a path its learned density has
-  not), so whether its comparisons pass depends on the seed; the seeds here were fixed before
-  the results were seen.
-- portal with alpha = 0.1 and the wrong (gap-only) marking: the light that bounces in the
-  outer room before the gap is carried only by the 10% uniform rays, of which about 1 in 10^7
-  reaches the inner room. In CI time none does, so the estimate equals alpha = 0's and its
-  error estimate knows nothing of the missing part: unbiased, but only after billions of rays.
-  Its agreement is asserted at the outer-room sensors, and kept as a strict xfail for the inner
-  room (an XPASS means something changed and the marker should go).
+- uniform in the inner room: its light passes a 2 cm gap. 8.4 M uniform rays leave the inner
+  sensors at 70-75% errors and put a single ray in the region. About 10% at the inner sensors
+  would need some 50 times more, minutes on 2 cores, more than this whole file's budget. So
+  uniform is compared at the two outer-room sensors only.
+- portal in the inner room: 12.6 M rays leave the region mean at 12-13% and the inner sensors
+  at 5-8%, and that is what the inner-room comparisons below can say.
+- adaptive in the inner room has much heavier tails (measured on the geometry before the
+  doorway moved north): per-pass kurtosis up to ~800 at the inner sensors over 67 M rays. Most
+  runs read 10-25% low with a 2-5% error estimate and a few carry a rare ray of large weight
+  (one defensive uniform ray finding a path its learned density has not), so whether its
+  comparisons pass depends on the seed; the seeds here were fixed before the results were
+  seen.
+- portal with alpha = 0.1 and the wrong (gap-only) marking on the committed 2 cm gap: the
+  light that bounces in the outer room before the gap is carried only by the 10% uniform
+  rays, of which about 1 in 10^7 reaches the inner room. In CI time almost none does, so the
+  estimate equals alpha = 0's and its error estimate knows nothing of the missing part:
+  unbiased, but only after billions of rays. So its agreement is asserted at the outer-room
+  sensors there, and for the inner room on the test-only variant `build(gap=WIDE_GAP,
+  ground=SMALL_GROUND)` (a 2 m gap under a raised leaf, a 12 m ground), where the defensive
+  rays resolve that light to 1.5-4% at the inner sensors in 17 M rays. The 2 cm gap's version
+  of that test cannot pass in CI time.
 """
 from __future__ import annotations
 
@@ -93,6 +95,8 @@ def scene(key: str) -> fx.Scene:
         return fx.load_scene(str(SCENES / "inner_room" / "inner_room.fenestra.json"))
     if key == "ir_gap":
         return fx.load_scene(str(SCENES / "inner_room" / "inner_room_gap.fenestra.json"))
+    if key in ("irw", "irw_gap"):  # the test-only wide-gap variant (make_inner_room.py)
+        return IR.build(gap_tags=key == "irw_gap", gap=IR.WIDE_GAP, ground=IR.SMALL_GROUND)
     raise KeyError(key)
 
 
@@ -149,8 +153,12 @@ RUNS = {
     "ir portal01": ("ir", "portal", 0.1, 192, 31),
     "ir adaptive": ("ir", "adaptive", None, 384, 32),
     "ir uniform": ("ir", "uniform", None, 128, 33),
-    "ir_gap portal0": ("ir_gap", "portal", 0.0, 32, 41),
+    "ir_gap portal0": ("ir_gap", "portal", 0.0, 64, 41),
     "ir_gap portal01": ("ir_gap", "portal", 0.1, 64, 42),
+    "irw portal01": ("irw", "portal", 0.1, 128, 51),
+    "irw_gap portal0": ("irw_gap", "portal", 0.0, 32, 52),
+    "irw_gap portal01": ("irw_gap", "portal", 0.1, 256, 53),
+    "irw uniform": ("irw", "uniform", None, 256, 54),
 }
 
 
@@ -242,19 +250,20 @@ def test_black_exterior_changes_only_the_exterior(gen):
     np.testing.assert_allclose(area(black), area(base), rtol=1e-12)
 
 
-def _look_out(sc, axis, plane, a_range, z_range, n=3000, seed=1):
-    """Cast rays from uniform points on an aperture's outer face out into the world with a
-    cosine distribution, ignoring glass. By reciprocity the exterior surfaces hit are exactly
-    those that can send light into the portal. Returns {mesh name or 'sky': (count, rho)}."""
+def _look_out(sc, axis, plane, facing, a_range, z_range, n=3000, seed=1):
+    """Cast rays from uniform points on an aperture's outer face (facing -1 or +1 along world
+    `axis`, 0 = x or 1 = y) out into the world with a cosine distribution, ignoring glass. By
+    reciprocity the surfaces hit are exactly those that can send light into the aperture.
+    Returns {mesh name or 'sky': (count, rho)}."""
     rng = np.random.default_rng(seed)
     other = 1 - axis
     p = np.zeros((n, 3))
-    p[:, axis] = plane - 1e-7
+    p[:, axis] = plane + facing * 1e-7
     p[:, other] = rng.uniform(*a_range, n)
     p[:, 2] = rng.uniform(*z_range, n)
     u1, phi = rng.random(n), 2 * np.pi * rng.random(n)
     d = np.zeros((n, 3))
-    d[:, axis] = -np.sqrt(1 - u1)  # every aperture here faces -x or -y
+    d[:, axis] = facing * np.sqrt(1 - u1)
     d[:, other], d[:, 2] = np.sqrt(u1) * np.cos(phi), np.sqrt(u1) * np.sin(phi)
     names = np.empty(sc.triangle_count, dtype=object)
     for name, first, count in sc.meshes:
@@ -268,12 +277,13 @@ def _look_out(sc, axis, plane, a_range, z_range, n=3000, seed=1):
 
 
 def _apertures(gen):
+    """{name: (axis, plane, facing, along-wall range, z range)} of each aperture's outer face."""
     if gen is IR:
-        (wx0, wz0, wx1, wz1), (dy0, dz0, dy1, dz1) = IR.WINDOW, IR.DOORWAY
-        return {"window pane": (1, IR.WINDOW_PANE_Y, (wx0, wx1), (wz0, wz1)),
-                "doorway hull's outer face": (0, -IR.T, (dy0, dy1), (dz0, dz1))}
+        (wx0, wz0, wx1, wz1), (dx0, dz0, dx1, dz1) = IR.WINDOW, IR.DOORWAY
+        return {"window pane": (1, IR.WINDOW_PANE_Y, -1, (wx0, wx1), (wz0, wz1)),
+                "doorway hull's outer face": (1, IR.OUTER[3] + IR.T, 1, (dx0, dx1), (dz0, dz1))}
     wx0, wz0, wx1, wz1 = TW.OUTER_WINDOW
-    return {"outer pane": (1, TW.PANES_Y[0], (wx0, wx1), (wz0, wz1))}
+    return {"outer pane": (1, TW.PANES_Y[0], -1, (wx0, wx1), (wz0, wz1))}
 
 
 @pytest.mark.parametrize("gen", [IR, TW], ids=["inner_room", "two_windows"])
@@ -281,18 +291,17 @@ def test_only_black_surfaces_see_the_portals_from_outside(gen):
     """The docstring argument, checked: looking out of each aperture, the black-exterior variant
     shows only the sky and black surfaces; the committed scene shows lit ones (ground 0.2, the
     outer reveal 0.7), which is why alpha = 0 is biased there."""
-    for what, (axis, plane, a, z) in _apertures(gen).items():
-        black = _look_out(gen.build(exterior_reflectance=0.0), axis, plane, a, z)
+    for what, face in _apertures(gen).items():
+        black = _look_out(gen.build(exterior_reflectance=0.0), *face)
         print(what, "black exterior:", black)
         assert black.get("sky", (0,))[0] > 1000
         lit = {h: v for h, v in black.items() if h != "sky" and v[1] > 0}
         assert not lit, f"{what}: lit exterior surfaces see the portal: {lit}"
-        base = _look_out(gen.build(), axis, plane, a, z)
+        base = _look_out(gen.build(), *face)
         print(what, "committed:", base)
         assert base["ground"][0] > 500 and base["ground"][1] == pytest.approx(0.2)
     # The pane sees the reveal outside it, which the variant blackens besides the ground.
-    axis, plane, a, z = next(iter(_apertures(gen).values()))
-    black = _look_out(gen.build(exterior_reflectance=0.0), axis, plane, a, z)
+    black = _look_out(gen.build(exterior_reflectance=0.0), *next(iter(_apertures(gen).values())))
     assert any(h.endswith("_outside") and c > 100 for h, (c, _) in black.items()), black
 
 
@@ -352,7 +361,7 @@ def test_inner_room_black_exterior_uniform_agrees_at_outer_sensors(other):
 
 
 # ---------------------------------------------------------------------------------------------
-# 3. wrong marking: only the gap under the door (committed inner_room_gap, lit exterior)
+# 3. wrong marking: only the gap under the door (lit exterior)
 
 
 def _correct():
@@ -360,40 +369,38 @@ def _correct():
     return run("ir portal01")
 
 
-def test_wrong_marking_alpha0_reads_too_dark():
-    """alpha = 0 with the gap marking is darker than the right answer by far more than 4 sigma
-    at every sensor, and its region mean is well below (not by 4 sigma: the right answer's
-    region is only known to ~20% in CI time). The measured ratios, about 0.45 at the inner
-    sensors and 0.35 for the region, are not the article's 1/5.7: in this scene about half
-    of the light through the gap reaches it straight from the sky or sun, which the gap
-    marking does emit. Measured with alpha = 0 and the gap marking (region 0.22 cd/m2): without
-    the sun 0.08 (the sunbeam through the window lands on the slot's lining, 0.3% of the
-    beam), with the doorway blocked outside 0.18 (the low western sky through the open doorway
-    into the slot). See the strict xfail below."""
+def _below(a: float, da: float, b: float, db: float) -> float:
+    """How many combined sigmas a lies below b."""
+    return (b - a) / np.hypot(da, db)
+
+
+def test_wrong_marking_alpha0_reads_far_too_dark():
+    """Committed inner_room_gap, alpha = 0: below a third of the right answer by more than
+    4 sigma at every inner sensor and for their mean, and darker by more than 4 sigma at every
+    sensor (the outer ones too: the gap marking sends almost nothing into the outer room). The
+    mean's sigma is bounded by the mean of the sensors' sigmas, whatever their correlation.
+    What the gap marking does emit is the daylight that crosses the slot first: the sun on
+    its dark lining and the low sky seen through the window (make_inner_room.py); the rest has
+    bounced in the outer room, as in the article (5.7x). The region mean (the right answer's is
+    known to ~13% in CI time) is below a third by more than 4 sigma as well."""
     g, c = run("ir_gap portal0"), _correct()
-    ratio_region = g.region / c.region
+    assert g.rel(INNER).max() < 0.03 and c.rel(INNER).max() < 0.08
     ratios = g.E / c.E
-    print(f"gap alpha=0 / correct: region {ratio_region:.3f} "
-          f"(correct {c.region:.3g} +- {c.region_sigma:.2g}), "
-          f"sensors {np.array2string(ratios, precision=3)}, "
-          f"inner mean {ratios[INNER].mean():.3f} (article: 1/5.7 = {1 / 5.7:.3f})")
-    assert g.rel("region") < 0.1 and (g.rel(INNER) < 0.03).all()
+    mg, mc = g.E[INNER].mean(), c.E[INNER].mean()
+    sg, sc = g.dE[INNER].mean(), c.dE[INNER].mean()
+    print(f"gap alpha=0 / right: inner sensors {np.array2string(ratios[INNER], precision=3)}, "
+          f"their mean {mg / mc:.3f} +- {mg / mc * np.hypot(sg / mg, sc / mc):.3f} "
+          f"(article 1/5.7 = {1 / 5.7:.3f}); outer {np.array2string(ratios[OUTER], precision=3)}"
+          f"; region {g.region / c.region:.3f} ({g.region:.3g} +- {g.region_sigma:.2g} vs "
+          f"{c.region:.3g} +- {c.region_sigma:.2g})")
     for s in range(len(g.E)):
-        assert c.E[s] - g.E[s] > K * np.hypot(c.dE[s], g.dE[s]), (s, g.E[s], c.E[s])
-    assert ratio_region < 2 / 3 and (ratios[INNER] < 2 / 3).all()
-
-
-@pytest.mark.xfail(strict=True, reason=(
-    "scene: the gap marking also captures the direct sun on the slot's lining and the western "
-    "sky through the doorway, about half of the inner room's light; measured ratio ~0.5, the "
-    "article's 5.7x needs a scene whose gap sees no daylight directly"))
-def test_wrong_marking_alpha0_below_one_third():
-    """The issue's expectation: alpha = 0 with the gap marking reads < 1/3 of the right answer
-    on the region mean and at every inner sensor (the article saw 5.7x)."""
-    g, c = run("ir_gap portal0"), _correct()
-    print("ratios", g.region / c.region, g.E[INNER] / c.E[INNER])
-    assert g.region < c.region / 3
-    assert (g.E[INNER] < c.E[INNER] / 3).all()
+        assert _below(g.E[s], g.dE[s], c.E[s], c.dE[s]) > K, (s, g.E[s], c.E[s])
+    for s in INNER:
+        z = _below(g.E[s], g.dE[s], c.E[s] / 3, c.dE[s] / 3)
+        assert z > K, (s, g.E[s], c.E[s], z)
+    assert _below(mg, sg, mc / 3, sc / 3) > K, (mg, sg, mc, sc)
+    z = _below(g.region, g.region_sigma, c.region / 3, c.region_sigma / 3)
+    assert z > K, (g.region, g.region_sigma, c.region, c.region_sigma, z)
 
 
 def test_wrong_marking_alpha01_agrees_at_outer_sensors():
@@ -409,14 +416,32 @@ def test_wrong_marking_alpha01_agrees_at_outer_sensors():
         assert c.E[s] - g0.E[s] > K * np.hypot(c.dE[s], g0.dE[s]), (s, g0.E[s], c.E[s])
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "unresolvable in CI time: the light bouncing in the outer room before the gap is carried "
-    "only by the 10% uniform rays, ~1 in 10^7 of which reach the inner room; alpha = 0.1 then "
-    "reads alpha = 0's value with an error estimate that cannot know the missing part"))
-def test_wrong_marking_alpha01_agrees_in_inner_room():
-    """The issue's expectation, inner room: alpha = 0.1 with the gap marking agrees with the
-    right marking within 4 sigma on the region mean and at every inner sensor."""
-    assert_agree(run("ir_gap portal01"), _correct(), INNER)
+def test_wrong_marking_alpha01_recovers_the_light_through_a_wide_gap():
+    """The test-only variant (make_inner_room.py: the leaf raised to leave a 2 m gap, a 12 m
+    ground): with only the gap marked, alpha = 0.1 agrees with the right marking and with
+    uniform on the region mean and at all 8 sensors. That the comparison has power is asserted
+    too: at every sensor the 4-sigma band excludes what alpha = 0 reads (30% to 57% of the right
+    answer in the inner room), so an alpha = 0.1 that lost the light bounced in the outer room
+    would fail. The region, lit mostly straight through the wide gap (alpha = 0 reads 77% of it),
+    is compared but has only ~3 sigma of such power. (On the committed 2 cm gap that light is carried by ~1e-7 of the defensive rays
+    and cannot be resolved in CI time; the module docstring.)"""
+    g01, g0, c, u = (run("irw_gap portal01"), run("irw_gap portal0"), run("irw portal01"),
+                     run("irw uniform"))
+    every = range(len(c.E))
+    assert_resolved(g01, 0.1, 0.05)
+    assert_resolved(u, 0.1, 0.03)
+    assert_resolved(c, 0.02, 0.02)
+    z = abs(c.region - g0.region) / np.hypot(c.region_sigma, g01.region_sigma)
+    print(f"region: alpha=0 reads {g0.region / c.region:.3f} of the right answer, "
+          f"{z:.1f} sigma of the comparison away")
+    for s in every:
+        z = abs(c.E[s] - g0.E[s]) / np.hypot(c.dE[s], g01.dE[s])
+        print(f"sensor {s}: alpha=0 reads {g0.E[s] / c.E[s]:.3f} of the right answer, "
+              f"{z:.1f} sigma of the comparison away")
+        assert z > K, (s, g0.E[s], c.E[s], z)
+    assert_agree(g01, c, every)
+    assert_agree(g01, u, every)
+    assert_agree(c, u, every)
 
 
 # ---------------------------------------------------------------------------------------------

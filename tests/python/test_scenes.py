@@ -99,9 +99,10 @@ def test_inner_room_tags_window_and_doorway(generated, inner):
     # The open doorway's frame: one connected group whose hull is the doorway's box.
     tris, pts = _tagged(scene, 3)
     assert _components(tris) == 1
-    dy0, dz0, dy1, dz1 = inner.DOORWAY
-    np.testing.assert_allclose(pts.min(axis=0), [-inner.T, dy0, dz0], atol=1e-5)
-    np.testing.assert_allclose(pts.max(axis=0), [0.0, dy1, dz1], atol=1e-5)
+    dx0, dz0, dx1, dz1 = inner.DOORWAY  # in the north wall y 5..5.2
+    y = inner.OUTER[3]
+    np.testing.assert_allclose(pts.min(axis=0), [dx0, y, dz0], atol=1e-5)
+    np.testing.assert_allclose(pts.max(axis=0), [dx1, y + inner.T, dz1], atol=1e-5)
 
 
 def test_inner_room_gap_tags_only_the_gap(generated, inner):
