@@ -1,4 +1,5 @@
 add_library(fenestra_core STATIC
+  math/alias_table.cpp
   math/distribution.cpp
   scene/material.cpp
   scene/glass.cpp

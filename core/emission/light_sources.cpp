@@ -9,7 +9,10 @@ LightSources::LightSources(const Scene& scene, const std::optional<Sky>& sky,
                            const std::optional<Sun>& sun)
     : scene_(scene), sky_(sky), sun_(sun), disk_radius_(scene.radius() * 1.001) {
     if (sky_) {
-        sky_cells_ = Distribution1D(sky_->cell_flux());
+        sky_cells_ = AliasTable(sky_->cell_flux());
+        for (int c = 0; c < sky_->cell_count(); ++c)
+            sky_inverse_density_.push_back(
+                sky_cells_.pmf(c) > 0 ? sky_->cell_solid_angle(c) / sky_cells_.pmf(c) : 0.0);
         sky_flux_ = sky_->total_radiance_integral() * disk_area();
     }
     if (sun_) sun_flux_ = sun_->normal_illuminance() * disk_area();
@@ -18,11 +21,6 @@ LightSources::LightSources(const Scene& scene, const std::optional<Sky>& sky,
         weights.push_back(2 * kPi * scene.area(t) * scene.material(t).luminance.luminance());
     surface_triangles_ = Distribution1D(weights);
     surface_flux_ = surface_triangles_.total();
-}
-
-Vec3 LightSources::disk_point(Vec3 v, Rng& rng) const {
-    Vec3 d = sample_disk(rng) * disk_radius_;
-    return scene_.center() + Frame(v).to_world({d.x, d.y, 0}) + v * (2 * disk_radius_);
 }
 
 double LightSources::offset_from_center(Vec3 origin, Vec3 v) const {

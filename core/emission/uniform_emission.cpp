@@ -4,7 +4,14 @@ namespace fenestra {
 
 UniformEmission::UniformEmission(const LightSources& sources)
     : sources_(sources),
-      source_choice_({sources.sky_flux(), sources.sun_flux(), sources.surface_flux()}) {}
+      source_choice_({sources.sky_flux(), sources.sun_flux(), sources.surface_flux()}) {
+    if (source_choice_.pmf(0) > 0) sky_flux_scale_ = sources_.disk_area() / source_choice_.pmf(0);
+    if (source_choice_.pmf(1) > 0) {
+        const Sun& sun = *sources_.sun();
+        sun_flux_ = sun.normal_illuminance() * sources_.disk_area() / source_choice_.pmf(1);
+        sun_luminance_ = sun.luminance();
+    }
+}
 
 EmittedRay UniformEmission::sample(Rng& rng) const {
     return sample_source(static_cast<Source>(source_choice_.sample(rng.uniform())), rng);
@@ -12,29 +19,30 @@ EmittedRay UniformEmission::sample(Rng& rng) const {
 
 EmittedRay UniformEmission::sample_source(Source source, Rng& rng) const {
     if (source == Source::Surface) return sources_.sample_surface(rng, source_choice_.pmf(2));
+    return sample_daylight(source, rng);
+}
+
+// One named result and one return, so that the ray is built in place (a copy through the
+// stack stalled on store forwarding).
+EmittedRay UniformEmission::sample_daylight(Source source, Rng& rng) const {
     EmittedRay ray;
     ray.source = source;
     Vec3 v;
-    double radiance_over_pdf;  // per unit projected area of the disk
-    double sky_radiance = 0;
     if (source == Source::Sky) {
-        const Sky& sky = *sources_.sky();
-        int cell = static_cast<int>(sources_.sky_cells().sample(rng.uniform()));
-        Sky::Direction d = sky.sample_in_cell(cell, rng.uniform(), rng.uniform());
+        const int cell = static_cast<int>(sources_.sky_cells().sample(rng.uniform()));
+        const Sky::Direction d = sources_.sky()->sample_in_cell(cell, rng.uniform(), rng.uniform());
         v = d.v;
-        sky_radiance = d.luminance;
         ray.cell = static_cast<uint32_t>(cell);
-        radiance_over_pdf = d.luminance * sky.cell_solid_angle(cell) /
-                            (source_choice_.pmf(0) * sources_.sky_cells().pmf(cell));
+        ray.radiance = Rgb(d.luminance);
+        // g/p per unit projected area of the disk, times the disk's area.
+        ray.flux = Rgb(d.luminance * sources_.sky_cell_inverse_density(cell) * sky_flux_scale_);
     } else {
-        const Sun& sun = *sources_.sun();
-        v = sun.sample(rng.uniform(), rng.uniform());
-        radiance_over_pdf = sun.normal_illuminance() / source_choice_.pmf(1);
+        v = sources_.sun()->sample(rng.uniform(), rng.uniform());
+        ray.radiance = Rgb(sun_luminance_);
+        ray.flux = Rgb(sun_flux_);
     }
     ray.direction = -v;
     ray.origin = sources_.disk_point(v, rng);
-    ray.radiance = Rgb(source == Source::Sky ? sky_radiance : sources_.sun()->luminance());
-    ray.flux = Rgb(radiance_over_pdf * sources_.disk_area());
     return ray;
 }
 

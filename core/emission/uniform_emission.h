@@ -20,8 +20,13 @@ class UniformEmission : public EmissionStrategy {
     }
 
   private:
+    EmittedRay sample_daylight(Source source, Rng& rng) const;
+
     const LightSources& sources_;
     Distribution1D source_choice_;  // sky, sun, surfaces
+    // Per-ray constants, so that a ray costs no divisions: the flux of a sun ray, and what a
+    // sky ray's luminance times its cell's inverse density is multiplied by for its flux.
+    double sun_flux_ = 0, sun_luminance_ = 0, sky_flux_scale_ = 0;
 };
 
 }  // namespace fenestra

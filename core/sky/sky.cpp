@@ -4,6 +4,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "math/trig.h"
+
 namespace fenestra {
 namespace {
 
@@ -133,8 +135,9 @@ int Sky::phi_index(double phi) const {
 double Sky::bilinear_in_cell(int i, int j, double theta, double phi) const {
     double ft = std::clamp((theta - theta_[i]) / (theta_[i + 1] - theta_[i]), 0.0, 1.0);
     double fp = std::clamp((phi - phi_[j]) / (phi_end(j) - phi_[j]), 0.0, 1.0);
-    double a = node(i, j) * (1 - fp) + node(i, j + 1) * fp;
-    double b = node(i + 1, j) * (1 - fp) + node(i + 1, j + 1) * fp;
+    const int j1 = next_phi(j);
+    double a = node(i, j) * (1 - fp) + node(i, j1) * fp;
+    double b = node(i + 1, j) * (1 - fp) + node(i + 1, j1) * fp;
     return a * (1 - ft) + b * ft;
 }
 
@@ -224,7 +227,7 @@ Sky::CellShape Sky::cell_shape(int cell) const {
             min_cos = std::min(min_cos, dot(dir(t, p), shape.centre));
     shape.radius = 1.1 * std::acos(std::clamp(min_cos, -1.0, 1.0));
     shape.max_luminance =
-        std::max({node(i, j), node(i, j + 1), node(i + 1, j), node(i + 1, j + 1)});
+        std::max({node(i, j), node(i, next_phi(j)), node(i + 1, j), node(i + 1, next_phi(j))});
     return shape;
 }
 
@@ -234,7 +237,8 @@ Sky::Direction Sky::sample_in_cell(int cell, double u1, double u2) const {
     double ct = c0 + (c1 - c0) * u1;
     double st = std::sqrt(std::max(0.0, 1 - ct * ct));
     double p = phi_[j] + (phi_end(j) - phi_[j]) * u2;
-    return {{st * std::sin(p), st * std::cos(p), ct}, bilinear_in_cell(i, j, std::acos(ct), p)};
+    const SinCos sc = sincos_turns(p * (1 / kTwoPi));
+    return {{st * sc.sin, st * sc.cos, ct}, bilinear_in_cell(i, j, std::acos(ct), p)};
 }
 
 }  // namespace fenestra

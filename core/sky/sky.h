@@ -67,7 +67,9 @@ class Sky {
   private:
     Sky(std::vector<double> theta_deg, std::vector<double> phi_deg, std::vector<double> values,
         std::string description);
-    double node(int i, int j) const { return values_[i * phi_.size() + (j % phi_.size())]; }
+    double node(int i, int j) const { return values_[i * phi_.size() + j]; }
+    // The column after j, wrapping at 360 degrees.
+    int next_phi(int j) const { return j + 1 < phi_cells() ? j + 1 : 0; }
     double phi_end(int j) const;
     double bilinear(double theta, double phi) const;
     double bilinear_in_cell(int i, int j, double theta, double phi) const;

@@ -24,11 +24,4 @@ Sun::Sun(double elevation, double azimuth, double illuminance, double diameter)
         throw std::invalid_argument("sun angular diameter must be in (0, 90) degrees");
 }
 
-Vec3 Sun::sample(double u1, double u2) const {
-    double ct = 1 - u1 * (1 - cos_half_angle_);
-    double st = std::sqrt(std::max(0.0, 1 - ct * ct));
-    double p = 2 * kPi * u2;
-    return frame_.to_world({st * std::cos(p), st * std::sin(p), ct});
-}
-
 }  // namespace fenestra

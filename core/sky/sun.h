@@ -1,6 +1,7 @@
 #pragma once
 // The sun: a disc of uniform luminance and given angular diameter.
 #include "math/frame.h"
+#include "math/trig.h"
 
 namespace fenestra {
 
@@ -19,8 +20,13 @@ class Sun {
     double solid_angle() const { return 2 * kPi * (1 - cos_half_angle_); }
     double luminance() const { return normal_illuminance_ / solid_angle(); }
     bool contains(Vec3 v) const { return dot(v, frame_.n) >= cos_half_angle_; }
-    // Direction uniform in solid angle over the disc.
-    Vec3 sample(double u1, double u2) const;
+    // Direction uniform in solid angle over the disc. Inline: every sun ray calls it.
+    Vec3 sample(double u1, double u2) const {
+        const double ct = 1 - u1 * (1 - cos_half_angle_);
+        const double st = std::sqrt(std::max(0.0, 1 - ct * ct));
+        const SinCos p = sincos_turns(u2);
+        return frame_.to_world({st * p.cos, st * p.sin, ct});
+    }
 
   private:
     double elevation_deg_, azimuth_deg_, normal_illuminance_, angular_diameter_deg_;
