@@ -8,6 +8,7 @@ void Tally::clear() {
     for (auto* v : {&pixel_rgb, &pixel_sq, &sensor_sum, &sensor_sq})
         std::fill(v->begin(), v->end(), 0.0);
     useful = 0;
+    touched.clear();
 }
 
 void Tally::add(const Tally& o) {
@@ -19,6 +20,25 @@ void Tally::add(const Tally& o) {
     add_vec(sensor_sum, o.sensor_sum);
     add_vec(sensor_sq, o.sensor_sq);
     useful += o.useful;
+}
+
+void Tally::drain(Tally& o) {
+    for (uint32_t p : o.touched) {
+        for (int c = 0; c < 3; ++c) {
+            pixel_rgb[3 * p + c] += o.pixel_rgb[3 * p + c];
+            o.pixel_rgb[3 * p + c] = 0.0;
+        }
+        pixel_sq[p] += o.pixel_sq[p];
+        o.pixel_sq[p] = 0.0;
+    }
+    o.touched.clear();
+    for (std::size_t s = 0; s < sensor_sum.size(); ++s) {
+        sensor_sum[s] += o.sensor_sum[s];
+        sensor_sq[s] += o.sensor_sq[s];
+        o.sensor_sum[s] = o.sensor_sq[s] = 0.0;
+    }
+    useful += o.useful;
+    o.useful = 0;
 }
 
 Estimate estimate(double sum, double sum_sq, double n) {
@@ -43,6 +63,7 @@ double RayScratch::fold_into(Tally& tally) {
         int p = pixels_[i].first;
         Rgb v;
         for (; i < pixels_.size() && pixels_[i].first == p; ++i) v += pixels_[i].second;
+        if (tally.pixel_sq[p] == 0.0) tally.touched.push_back(static_cast<uint32_t>(p));
         tally.pixel_rgb[3 * p] += v.r;
         tally.pixel_rgb[3 * p + 1] += v.g;
         tally.pixel_rgb[3 * p + 2] += v.b;

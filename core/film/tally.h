@@ -13,12 +13,18 @@ struct Tally {
     std::vector<double> pixel_rgb, pixel_sq;  // 3 per pixel; Y² per pixel
     std::vector<double> sensor_sum, sensor_sq;
     uint64_t useful = 0;  // samples that added anything
+    // Pixels RayScratch::fold_into wrote since the last drain (a pixel may repeat): a pass of
+    // forward rays reaches few of them, so merging visits those and not the whole film.
+    std::vector<uint32_t> touched;
 
     Tally() = default;
     Tally(std::size_t pixels, std::size_t sensors)
         : pixel_rgb(3 * pixels), pixel_sq(pixels), sensor_sum(sensors), sensor_sq(sensors) {}
     void clear();
     void add(const Tally& other);
+    // Adds a tally filled by fold_into and clears it, visiting only its touched pixels: the
+    // same sums as add() then clear().
+    void drain(Tally& other);
     Rgb pixel(std::size_t i) const {
         return {pixel_rgb[3 * i], pixel_rgb[3 * i + 1], pixel_rgb[3 * i + 2]};
     }

@@ -121,9 +121,8 @@ bool Session::run_pass(const std::function<bool()>& stop) {
             tbb::blocked_range<int>(0, chunks, 1),
             [&](const tbb::blocked_range<int>& range) {
                 for (int c = range.begin(); c != range.end(); ++c) {
-                    Tally& tally = chunk_tallies_[c];
+                    Tally& tally = chunk_tallies_[c];  // empty: drained or cleared
                     RayScratch& scratch = chunk_scratch_[c];
-                    tally.clear();
                     Rng rng(pass_seed, static_cast<uint64_t>(c));
                     for (uint64_t i = n * c / chunks; i < n * (c + 1) / chunks; ++i) {
                         if (i % kStopCheckInterval == 0 && (aborted || stop())) {
@@ -142,11 +141,16 @@ bool Session::run_pass(const std::function<bool()>& stop) {
             },
             tbb::simple_partitioner());
     });
-    if (aborted) return false;
+    // A discarded pass leaves the chunk tallies empty for the next one.
+    auto discard = [&] {
+        for (Tally& t : chunk_tallies_) t.clear();
+        return false;
+    };
+    if (aborted) return discard();
 
     const bool gather_direct = direct_samples_ < options_.direct_passes;
     if (gather_direct) {
-        direct_stage_.clear();
+        // Every pixel and sensor is written below, so the stage needs no clearing.
         const uint64_t direct_seed = mix_seed(pass_seed, 0xD1EC7);
         const int w = width(), h = height();
         arena_.execute([&] {
@@ -176,14 +180,14 @@ bool Session::run_pass(const std::function<bool()>& stop) {
                 direct_stage_.sensor_sq[s] = e * e;
             });
         });
-        if (aborted) return false;
+        if (aborted) return discard();
     }
 
     std::lock_guard<std::mutex> lock(results_mutex_);
     uint64_t useful = 0;
-    for (const Tally& t : chunk_tallies_) {
-        forward_.add(t);
+    for (Tally& t : chunk_tallies_) {
         useful += t.useful;
+        forward_.drain(t);
     }
     if (gather_direct) {
         direct_.add(direct_stage_);
