@@ -1,5 +1,9 @@
 #include "transport/light_tracer.h"
 
+#include <algorithm>
+#include <map>
+#include <tuple>
+
 #include "math/frame.h"
 #include "math/sampling.h"
 #include "scene/glass.h"
@@ -18,7 +22,23 @@ Vec3 reflect(Vec3 d, Vec3 n) {
 }  // namespace
 
 LightTracer::LightTracer(const Scene& scene, const Receivers& receivers)
-    : scene_(scene), receivers_(receivers) {}
+    : scene_(scene), receivers_(receivers) {
+    const Sensors& sensors = receivers_.sensors;
+    std::map<std::tuple<double, double, double>, std::vector<std::pair<double, int>>> by_normal;
+    for (std::size_t s = 0; s < sensors.size(); ++s) {
+        const Vec3 n = sensors.normals[s];
+        by_normal[{n.x, n.y, n.z}].emplace_back(dot(n, sensors.points[s]), static_cast<int>(s));
+    }
+    for (auto& [n, members] : by_normal) {
+        std::sort(members.begin(), members.end());
+        SensorGroup g{{std::get<0>(n), std::get<1>(n), std::get<2>(n)}, {}, {}};
+        for (auto [offset, s] : members) {
+            g.offsets.push_back(offset);
+            g.sensors.push_back(s);
+        }
+        sensor_groups_.push_back(std::move(g));
+    }
+}
 
 void LightTracer::connect_to_camera(Vec3 x, Vec3 side, Rgb factor, RayScratch& out) const {
     if (!receivers_.camera) return;
@@ -41,15 +61,20 @@ void LightTracer::connect_to_camera(Vec3 x, Vec3 side, Rgb factor, RayScratch& o
 void LightTracer::connect_to_sensors(Vec3 x, Vec3 side, Rgb factor, RayScratch& out) const {
     const Sensors& sensors = receivers_.sensors;
     const double y = factor.luminance();
-    for (std::size_t s = 0; s < sensors.size(); ++s) {
-        Vec3 to_s = sensors.points[s] - x;
-        // Facing tests first, unnormalised: most sensors fail them.
-        double proj_x = dot(side, to_s), proj_s = -dot(sensors.normals[s], to_s);
-        if (proj_x <= 0 || proj_s <= 0) continue;
-        double dist2 = dot(to_s, to_s);
-        double dist = std::sqrt(dist2);
-        double t = scene_.transmittance(x, to_s / dist, dist);
-        if (t > 0) out.add_sensor(static_cast<int>(s), y * t * proj_x * proj_s / (dist2 * dist2));
+    for (const SensorGroup& g : sensor_groups_) {
+        // The prefix bound is loose by epsilon; the exact facing test below decides.
+        const double limit = dot(g.normal, x) + scene_.epsilon();
+        for (std::size_t k = 0; k < g.offsets.size() && g.offsets[k] < limit; ++k) {
+            const int s = g.sensors[k];
+            Vec3 to_s = sensors.points[s] - x;
+            // Facing tests first, unnormalised: many sensors fail them.
+            double proj_x = dot(side, to_s), proj_s = -dot(sensors.normals[s], to_s);
+            if (proj_x <= 0 || proj_s <= 0) continue;
+            double dist2 = dot(to_s, to_s);
+            double dist = std::sqrt(dist2);
+            double t = scene_.transmittance(x, to_s / dist, dist);
+            if (t > 0) out.add_sensor(s, y * t * proj_x * proj_s / (dist2 * dist2));
+        }
     }
 }
 

@@ -1,6 +1,8 @@
 #pragma once
 // Forward (light) tracing: follows one emitted ray through the scene with random scattering
 // and Russian roulette, and connects every diffuse vertex to the camera and to every sensor.
+#include <vector>
+
 #include "emission/emitted_ray.h"
 #include "film/tally.h"
 #include "math/rng.h"
@@ -23,6 +25,15 @@ class LightTracer {
 
     const Scene& scene_;
     const Receivers& receivers_;
+    // Sensors that share a normal n, by increasing n·p. A point x is in front of those with
+    // n·p < n·x only, a prefix of the list: most vertices (the floor, the ground outside)
+    // face no sensor and skip the loop.
+    struct SensorGroup {
+        Vec3 normal;
+        std::vector<double> offsets;  // n·p, ascending
+        std::vector<int> sensors;
+    };
+    std::vector<SensorGroup> sensor_groups_;
 };
 
 }  // namespace fenestra
