@@ -33,23 +33,28 @@ Camera::Camera(Vec3 position_, Vec3 look_at_, Vec3 up_, double fov, int w, int h
     down_ = cross(forward_, right_);
     tan_x_ = std::tan(radians(fov) / 2);
     tan_y_ = tan_x_ * h / w;
+    pixel_w_ = 2 * tan_x_ / w;
+    pixel_h_ = 2 * tan_y_ / h;
+    inv_pixel_w_ = 1 / pixel_w_;
+    inv_pixel_h_ = 1 / pixel_h_;
 }
 
 Vec3 Camera::direction(double px, double py) const {
-    double sx = (2 * px / width - 1) * tan_x_, sy = (2 * py / height - 1) * tan_y_;
+    const double sx = px * pixel_w_ - tan_x_, sy = py * pixel_h_ - tan_y_;
     return normalize(forward_ + right_ * sx + down_ * sy);
 }
 
 Camera::Projection Camera::project(Vec3 d) const {
     Projection p;
-    double z = dot(d, forward_);
+    const double z = dot(d, forward_);
     if (z <= 0) return p;
-    double px = (dot(d, right_) / z / tan_x_ + 1) * 0.5 * width;
-    double py = (dot(d, down_) / z / tan_y_ + 1) * 0.5 * height;
+    const double inv_z = 1 / z;
+    const double px = (dot(d, right_) * inv_z + tan_x_) * inv_pixel_w_;
+    const double py = (dot(d, down_) * inv_z + tan_y_) * inv_pixel_h_;
     if (!(px >= 0 && px < width && py >= 0 && py < height)) return p;
     p.visible = true;
     p.pixel = static_cast<int>(py) * width + static_cast<int>(px);
-    p.cos_axis = z / length(d);
+    p.cos_axis = z;
     return p;
 }
 

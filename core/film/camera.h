@@ -19,13 +19,17 @@ struct Camera {
         int pixel = 0;
         double cos_axis = 0;  // cosine between the ray to the point and the optical axis
     };
+    // direction_to_point must be unit.
     Projection project(Vec3 direction_to_point) const;
     // Area of one pixel on the image plane at unit distance.
-    double pixel_area() const { return (2 * tan_x_ / width) * (2 * tan_y_ / height); }
+    double pixel_area() const { return pixel_w_ * pixel_h_; }
 
   private:
     Vec3 forward_, right_, down_;
     double tan_x_ = 0, tan_y_ = 0;
+    // Pixel size on the image plane at unit distance, and its inverse: per-ray mapping
+    // between film and image plane multiplies instead of dividing.
+    double pixel_w_ = 0, pixel_h_ = 0, inv_pixel_w_ = 0, inv_pixel_h_ = 0;
 };
 
 }  // namespace fenestra

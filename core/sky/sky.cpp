@@ -11,8 +11,10 @@ namespace {
 
 constexpr double kTwoPi = 2 * kPi;
 
-double wrap_azimuth(double phi) {
-    phi = std::fmod(phi, kTwoPi);
+// Azimuth clockwise from north in [0, 2π) of a direction; atan2 gives (-π, π], so one
+// turn added to the negative half is all the wrapping needed (fmod cost as much as atan2).
+double azimuth(Vec3 v) {
+    const double phi = std::atan2(v.x, v.y);
     return phi < 0 ? phi + kTwoPi : phi;
 }
 
@@ -147,7 +149,7 @@ double Sky::bilinear(double theta, double phi) const {
 
 double Sky::luminance(Vec3 v) const {
     if (v.z <= 0) return 0.0;
-    return bilinear(std::acos(std::min(1.0, v.z)), wrap_azimuth(std::atan2(v.x, v.y)));
+    return bilinear(std::acos(std::min(1.0, v.z)), azimuth(v));
 }
 
 double Sky::illuminance(Vec3 n) const {
@@ -159,8 +161,7 @@ double Sky::illuminance(Vec3 n) const {
 
 int Sky::cell_of(Vec3 v) const {
     if (v.z <= 0) return -1;
-    return theta_index(std::acos(std::min(1.0, v.z))) * phi_cells() +
-           phi_index(wrap_azimuth(std::atan2(v.x, v.y)));
+    return theta_index(std::acos(std::min(1.0, v.z))) * phi_cells() + phi_index(azimuth(v));
 }
 
 double Sky::cell_solid_angle(int cell) const {

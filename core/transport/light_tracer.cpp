@@ -43,19 +43,18 @@ LightTracer::LightTracer(const Scene& scene, const Receivers& receivers)
 void LightTracer::connect_to_camera(Vec3 x, Vec3 side, Rgb factor, RayScratch& out) const {
     if (!receivers_.camera) return;
     const Camera& cam = *receivers_.camera;
-    Vec3 to_cam = cam.position - x;
-    double dist2 = dot(to_cam, to_cam);
-    double dist = std::sqrt(dist2);
-    Vec3 d = to_cam / dist;
-    double cos_x = dot(side, d);
-    if (cos_x <= 0) return;
-    Camera::Projection proj = cam.project(-d);
+    const Vec3 to_cam = cam.position - x;
+    const double facing = dot(side, to_cam);  // unnormalised: no root for faces turned away
+    if (facing <= 0) return;
+    const double dist2 = dot(to_cam, to_cam), dist = std::sqrt(dist2), inv_dist = 1 / dist;
+    const Vec3 d = to_cam * inv_dist;
+    const Camera::Projection proj = cam.project(-d);
     if (!proj.visible) return;
-    double t = scene_.transmittance(x, d, dist);
+    const double t = scene_.transmittance(x, d, dist);
     if (t == 0) return;
     // Pixel value = mean radiance over the pixel's area on the image plane at unit distance.
-    double c = proj.cos_axis;
-    out.add_pixel(proj.pixel, factor * (t * cos_x / dist2 / (cam.pixel_area() * c * c * c)));
+    const double cos_x = facing * inv_dist, c = proj.cos_axis;
+    out.add_pixel(proj.pixel, factor * (t * cos_x / (dist2 * cam.pixel_area() * c * c * c)));
 }
 
 void LightTracer::connect_to_sensors(Vec3 x, Vec3 side, Rgb factor, RayScratch& out) const {
