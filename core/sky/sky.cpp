@@ -95,6 +95,8 @@ Sky::Sky(std::vector<double> theta_deg, std::vector<double> phi_deg, std::vector
         cos_theta_.push_back(std::cos(theta_.back()));
     }
     for (double p : phi_deg_) phi_.push_back(radians(p));
+    for (std::size_t i = 0; i + 1 < theta_.size(); ++i)
+        inv_theta_width_.push_back(1 / (theta_[i + 1] - theta_[i]));
     auto even_step = [](const std::vector<double>& nodes, double end) {
         const double step = (end - nodes.front()) / (nodes.size() - (end == nodes.back() ? 1 : 0));
         for (std::size_t i = 0; i < nodes.size(); ++i)
@@ -233,13 +235,19 @@ Sky::CellShape Sky::cell_shape(int cell) const {
 }
 
 Sky::Direction Sky::sample_in_cell(int cell, double u1, double u2) const {
-    int i = cell / phi_cells(), j = cell % phi_cells();
-    double c0 = cos_theta_[i], c1 = cos_theta_[i + 1];
-    double ct = c0 + (c1 - c0) * u1;
-    double st = std::sqrt(std::max(0.0, 1 - ct * ct));
-    double p = phi_[j] + (phi_end(j) - phi_[j]) * u2;
+    const int i = cell / phi_cells(), j = cell - i * phi_cells(), j1 = next_phi(j);
+    // The corner values first: their loads (often cache misses in a large table) then
+    // overlap the arithmetic below.
+    const double l00 = node(i, j), l01 = node(i, j1), l10 = node(i + 1, j), l11 = node(i + 1, j1);
+    const double c0 = cos_theta_[i], c1 = cos_theta_[i + 1];
+    const double ct = c0 + (c1 - c0) * u1;
+    const double st = std::sqrt(std::max(0.0, 1 - ct * ct));
+    const double p = phi_[j] + (phi_end(j) - phi_[j]) * u2;
     const SinCos sc = sincos_turns(p * (1 / kTwoPi));
-    return {{st * sc.sin, st * sc.cos, ct}, bilinear_in_cell(i, j, std::acos(ct), p)};
+    // Bilinear as bilinear_in_cell, with the azimuth fraction known to be u2.
+    const double ft = std::clamp((std::acos(ct) - theta_[i]) * inv_theta_width_[i], 0.0, 1.0);
+    const double a = l00 * (1 - u2) + l01 * u2, b = l10 * (1 - u2) + l11 * u2;
+    return {{st * sc.sin, st * sc.cos, ct}, a * (1 - ft) + b * ft};
 }
 
 }  // namespace fenestra
