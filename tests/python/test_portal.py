@@ -141,7 +141,7 @@ class Run:
 
 
 # The runs, each rendered once per module and shared by the tests (seed, passes). Passes are
-# sized for the whole file to take about 2 minutes on 2 cores.
+# sized for the whole file to take about 3 minutes on 2 shared cores (4 with the slowest runs).
 RUNS = {
     "tw_black uniform": ("tw_black", "uniform", None, 256, 11),
     "tw_black portal0": ("tw_black", "portal", 0.0, 64, 12),
@@ -423,8 +423,9 @@ def test_wrong_marking_alpha01_recovers_the_light_through_a_wide_gap():
     too: at every sensor the 4-sigma band excludes what alpha = 0 reads (30% to 57% of the right
     answer in the inner room), so an alpha = 0.1 that lost the light bounced in the outer room
     would fail. The region, lit mostly straight through the wide gap (alpha = 0 reads 77% of it),
-    is compared but has only ~3 sigma of such power. (On the committed 2 cm gap that light is carried by ~1e-7 of the defensive rays
-    and cannot be resolved in CI time; the module docstring.)"""
+    is compared but has only ~3 sigma of such power. (On the committed 2 cm gap that light is
+    carried by ~1e-7 of the defensive rays and cannot be resolved in CI time; the module
+    docstring.)"""
     g01, g0, c, u = (run("irw_gap portal01"), run("irw_gap portal0"), run("irw portal01"),
                      run("irw uniform"))
     every = range(len(c.E))
