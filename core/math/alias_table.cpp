@@ -1,5 +1,7 @@
 #include "math/alias_table.h"
 
+#include <algorithm>
+
 namespace fenestra {
 
 AliasTable::AliasTable(const std::vector<double>& weights) : pmf_(weights.size(), 0.0) {
@@ -18,7 +20,7 @@ AliasTable::AliasTable(const std::vector<double>& weights) : pmf_(weights.size()
     while (!small.empty() && !large.empty()) {
         const std::size_t s = small.back(), l = large.back();
         small.pop_back();
-        bins_[s] = {scaled[s], l};
+        bins_[s] = {static_cast<float>(scaled[s]), static_cast<uint32_t>(l)};
         scaled[l] -= 1 - scaled[s];
         if (scaled[l] < 1) {
             large.pop_back();
@@ -31,7 +33,15 @@ AliasTable::AliasTable(const std::vector<double>& weights) : pmf_(weights.size()
     for (std::size_t i = 1; i < n; ++i)
         if (pmf_[i] > pmf_[heaviest]) heaviest = i;
     for (const auto* rest : {&small, &large})
-        for (std::size_t i : *rest) bins_[i] = pmf_[i] > 0 ? Bin{1.0, i} : Bin{0.0, heaviest};
+        for (std::size_t i : *rest)
+            bins_[i] = pmf_[i] > 0 ? Bin{1.0f, static_cast<uint32_t>(i)}
+                                   : Bin{0.0f, static_cast<uint32_t>(heaviest)};
+    // The probabilities the rounded thresholds give.
+    std::fill(pmf_.begin(), pmf_.end(), 0.0);
+    for (std::size_t i = 0; i < n; ++i) {
+        pmf_[i] += bins_[i].keep / static_cast<double>(n);
+        pmf_[bins_[i].alias] += (1.0 - bins_[i].keep) / static_cast<double>(n);
+    }
 }
 
 }  // namespace fenestra

@@ -19,6 +19,8 @@ class AliasTable {
     bool empty() const { return total_ <= 0; }
     std::size_t size() const { return pmf_.size(); }
     double total() const { return total_; }
+    // The probability the table draws i with (its float thresholds make it differ from the
+    // weight's share by ~1e-7 relative): estimators divide by this one, so stay exact.
     double pmf(std::size_t i) const { return pmf_[i]; }
     // Index for u in [0,1); a bin of zero weight is never returned.
     std::size_t sample(double u) const {
@@ -29,10 +31,11 @@ class AliasTable {
     }
 
   private:
-    // Bin i is kept with probability `keep`, else it hands over to `alias`.
+    // Bin i is kept with probability `keep`, else it hands over to `alias`. Eight bytes, so
+    // that a sky table of 16k cells stays in cache between the rays that draw from it.
     struct Bin {
-        double keep = 1;
-        std::size_t alias = 0;
+        float keep = 1;
+        uint32_t alias = 0;
     };
     std::vector<Bin> bins_;
     std::vector<double> pmf_;
