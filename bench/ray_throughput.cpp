@@ -1,9 +1,9 @@
 // Forward-ray throughput of the engine against raw Embree on the same rays and threads.
 //
-// Two sessions with the same seed trace identical rays: the first is timed, the second records
-// every ray it casts. Those rays are then replayed through rtcIntersect1 / rtcOccluded1 alone,
-// on a task arena of the same size. The ratio of the two rates is what the engine's shading,
-// sampling, connections and film cost on top of tracing.
+// Sessions with the same seed trace identical rays: one records every ray it casts, the others
+// are timed. The recorded rays are replayed through rtcIntersect1 / rtcOccluded1 alone, on a
+// task arena of the same size, each replay right after a timed session. The ratio of the two rates
+// is what the engine's shading, sampling, connections and film cost on top of tracing.
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -70,18 +70,6 @@ int main(int argc, char** argv) {
     options.rays_per_pass = argc > 4 ? std::stoull(argv[4]) : (1u << 17);
     options.direct_passes = passes;
 
-    // On a shared machine the least disturbed of several runs is the fairest figure.
-    const int repeats = 5;
-    double engine_seconds = 1e300;
-    SessionStats engine_stats;
-    for (int k = 0; k < repeats; ++k) {
-        Session timed(desc, std::nullopt, std::nullopt, options);
-        auto start = Clock::now();
-        timed.run(passes, -1);
-        engine_seconds = std::min(engine_seconds, seconds_since(start));
-        engine_stats = timed.stats();
-    }
-
     Session recorded(desc, std::nullopt, std::nullopt, options);
     std::vector<std::vector<RayRecord>> log;
     recorded.record_rays(&log);
@@ -91,12 +79,23 @@ int main(int argc, char** argv) {
     for (auto& slot : log) rays.insert(rays.end(), slot.begin(), slot.end());
     std::size_t occlusion = 0;
     for (const RayRecord& r : rays) occlusion += r.occlusion;
-
-    const int threads = engine_stats.threads;
     Scene raw_scene(desc);
-    double raw_seconds = 1e300;
-    for (int k = 0; k < repeats; ++k)
-        raw_seconds = std::min(raw_seconds, replay(raw_scene.embree_scene(), rays, threads));
+
+    // On a shared machine the least disturbed of several runs is the fairest figure; engine
+    // and raw runs alternate, so that both see the same spells of load from other work.
+    const int repeats = 5;
+    double engine_seconds = 1e300, raw_seconds = 1e300;
+    SessionStats engine_stats;
+    for (int k = 0; k < repeats; ++k) {
+        Session timed(desc, std::nullopt, std::nullopt, options);
+        auto start = Clock::now();
+        timed.run(passes, -1);
+        engine_seconds = std::min(engine_seconds, seconds_since(start));
+        engine_stats = timed.stats();
+        raw_seconds =
+            std::min(raw_seconds, replay(raw_scene.embree_scene(), rays, engine_stats.threads));
+    }
+    const int threads = engine_stats.threads;
 
     const double engine_rate = rays.size() / engine_seconds, raw_rate = rays.size() / raw_seconds;
     std::printf(

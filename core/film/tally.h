@@ -9,7 +9,9 @@
 
 namespace fenestra {
 
-struct Tally {
+// Cache-line aligned: each tracing thread writes its own chunk's tally and scratch, and
+// neighbours in a vector must not share a line (false sharing held two threads to one's speed).
+struct alignas(64) Tally {
     std::vector<double> pixel_rgb, pixel_sq;  // 3 per pixel; Y² per pixel
     std::vector<double> sensor_sum, sensor_sq;
     uint64_t useful = 0;  // samples that added anything
@@ -38,7 +40,7 @@ Estimate estimate(double sum, double sum_sq, double n);
 
 // What one forward ray adds. A ray may reach a pixel or sensor more than once; its samples
 // must be summed before squaring, so contributions wait here until the ray ends.
-class RayScratch {
+class alignas(64) RayScratch {
   public:
     explicit RayScratch(std::size_t sensors) : sensor_value_(sensors, 0.0) {}
     void add_pixel(int pixel, Rgb value) { pixels_.emplace_back(pixel, value); }
