@@ -3,26 +3,28 @@
 
 namespace fenestra {
 
-// PCG (O'Neill 2014), the 64-bit RXS-M-XS member: small state, good statistics, and
-// independent streams, so each (seed, pass, chunk) gets its own sequence and results do not
-// depend on scheduling. One 64-bit output per step gives a whole double; the 32-bit member
-// took two steps for one, a tenth of a forward ray's cost.
+// PCG32 (O'Neill 2014): small state, good statistics, and independent streams, so each
+// (seed, pass, chunk) gets its own sequence and results do not depend on scheduling.
 class Rng {
   public:
     Rng(uint64_t seed, uint64_t stream) {
         inc_ = (stream << 1u) | 1u;
-        next_u64();
+        next_u32();
         state_ += seed;
-        next_u64();
+        next_u32();
     }
-    uint64_t next_u64() {
-        const uint64_t old = state_;
+    uint32_t next_u32() {
+        uint64_t old = state_;
         state_ = old * 6364136223846793005ULL + inc_;
-        const uint64_t word = ((old >> ((old >> 59u) + 5u)) ^ old) * 12605985483714917081ULL;
-        return (word >> 43u) ^ word;
+        auto xorshifted = static_cast<uint32_t>(((old >> 18u) ^ old) >> 27u);
+        auto rot = static_cast<uint32_t>(old >> 59u);
+        return (xorshifted >> rot) | (xorshifted << ((-rot) & 31));
     }
-    // Uniform in [0, 1): the top 53 bits.
-    double uniform() { return static_cast<double>(next_u64() >> 11) * 0x1.0p-53; }
+    // Uniform in [0, 1).
+    double uniform() {
+        uint64_t hi = next_u32(), lo = next_u32();
+        return static_cast<double>(((hi << 21) ^ lo) & ((1ULL << 53) - 1)) * 0x1.0p-53;
+    }
 
   private:
     uint64_t state_ = 0, inc_ = 0;
