@@ -10,6 +10,7 @@ add_library(fenestra_core STATIC
   sky/sun.cpp
   film/camera.cpp
   film/sensors.cpp
+  film/feedback_weights.cpp
   film/tally.cpp
   emission/light_sources.cpp
   emission/uniform_emission.cpp

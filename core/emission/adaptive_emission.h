@@ -1,8 +1,12 @@
 #pragma once
 // `adaptive`: Algorithm 2 of METHOD.md. Learns Q(x, v) = <Σ_P A_P²> over ray origin x and
-// direction v while rendering and emits daylight with density (7), p* ∝ g sqrt(Q), mixed with
-// `uniform` by a defensive fraction. A bin is a direction region (about 10° of sky, or the
-// sun); within it, positions across the direction on the disk's square are a quadtree.
+// direction v while rendering and emits daylight with density (7), p* ∝ g sqrt(Q) (made
+// robust as LearnedDensity explains), mixed with `uniform` by a defensive fraction. A bin is a
+// direction region (30° x 45° of sky, or the sun); within it, positions across the direction on the
+// disk's square are a quadtree. Regions are coarse on purpose: a window straddling leaves of a
+// finer region is learned from too few rays, and the leaves that have not yet seen its rare light
+// leave it to a few defensive rays with large weights (measured on `house`: 10° regions were worse
+// than `uniform` at equal time, 30° x 45° about 2x better in RMS).
 #include "emission/direction_regions.h"
 #include "emission/emission_strategy.h"
 #include "emission/learned_density.h"
@@ -12,8 +16,10 @@ namespace fenestra {
 
 class AdaptiveEmission : public EmissionStrategy {
   public:
-    static constexpr double kDefaultDefensive = 0.2;
-    static constexpr int kThetaRegions = 9, kPhiRegions = 36;
+    // Practical path guiding's 50/50 mix: a ray the learned part neglects weighs at most 2x
+    // a `uniform` one (0.2 measured 2x worse in variance on `house`).
+    static constexpr double kDefaultDefensive = 0.5;
+    static constexpr int kThetaRegions = 3, kPhiRegions = 8;
 
     AdaptiveEmission(const LightSources& sources, double defensive,
                      LearnedDensity::Settings settings = {});

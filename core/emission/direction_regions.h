@@ -1,6 +1,6 @@
 #pragma once
 // Daylight directions in coarse regions for learning: the sky table's cells grouped into
-// regions of about 10° (the sun one region of its own). Within a sky region a direction is
+// coarse regions (the sun one region of its own). Within a sky region a direction is
 // drawn with density exactly g(v) / ∫_region g: a cell by its flux, then inside it by
 // rejection against the cell's largest luminance.
 #include <vector>

@@ -6,9 +6,9 @@
 namespace fenestra {
 namespace {
 
-// Bytes a leaf costs: tree node and leaf, learned sums, sampling table and bin index, and
-// pending sums for two threads.
-constexpr std::size_t kLeafBytes = 24 + 24 + 24 + 4 + 32;
+// Bytes a leaf costs: tree node and leaf, learned sums and value, sampling table and bin index,
+// and pending sums for two threads.
+constexpr std::size_t kLeafBytes = 24 + 24 + 32 + 4 + 48;
 
 }  // namespace
 
@@ -27,7 +27,8 @@ uint32_t LearnedDensity::leaf(int bin, double x, double y) const {
 double LearnedDensity::density(int bin, uint32_t leaf) const {
     if (!learned() || leaf == kNoLeaf) return 0.0;
     const Bin& b = bins_[bin];
-    return b.weight * b.value[leaf - b.first_leaf] / total_mass_;
+    const double in_bin = b.leaf_choice.total();
+    return in_bin > 0 ? bin_choice_.pmf(bin) * b.value[leaf - b.first_leaf] / in_bin : 0.0;
 }
 
 LearnedDensity::Draw LearnedDensity::sample(Rng& rng) const {
@@ -42,42 +43,41 @@ LearnedDensity::Draw LearnedDensity::sample(Rng& rng) const {
 void LearnedDensity::record(uint32_t leaf, double q) {
     if (leaf == kNoLeaf) return;
     std::vector<double>& pending = pending_.local();
-    if (pending.size() < 2 * static_cast<std::size_t>(total_leaves_))
-        pending.resize(2 * total_leaves_, 0.0);
-    pending[2 * leaf] += q;
-    pending[2 * leaf + 1] += 1;
+    if (pending.size() < 3 * static_cast<std::size_t>(total_leaves_))
+        pending.resize(3 * total_leaves_, 0.0);
+    pending[3 * leaf] += q;
+    pending[3 * leaf + 1] += std::sqrt(q);
+    pending[3 * leaf + 2] += 1;
 }
 
 void LearnedDensity::update() {
     for (std::vector<double>& pending : pending_) {
-        const std::size_t n = std::min<std::size_t>(pending.size() / 2, total_leaves_);
+        const std::size_t n = std::min<std::size_t>(pending.size() / 3, total_leaves_);
         for (std::size_t g = 0; g < n; ++g) {
             Bin& b = bins_[bin_of_leaf_[g]];
-            b.q_sum[g - b.first_leaf] += pending[2 * g];
-            b.q_count[g - b.first_leaf] += pending[2 * g + 1];
+            const std::size_t l = g - b.first_leaf;
+            b.q_sum[l] += pending[3 * g];
+            b.root_sum[l] += pending[3 * g + 1];
+            b.count[l] += pending[3 * g + 2];
         }
         std::fill(pending.begin(), pending.end(), 0.0);
     }
     const std::size_t max_leaves = settings_.memory_bytes / kLeafBytes;
     std::size_t leaves = total_leaves_;
     for (Bin& b : bins_) {
-        double bin_mass = 0;
-        for (int l = 0; l < b.tree.leaf_count(); ++l)
-            bin_mass += b.tree.leaf(l).size * b.tree.leaf(l).size * b.value[l];
+        const double bin_mass = b.leaf_choice.total();
         const int n = b.tree.leaf_count();
         for (int l = 0; l < n && leaves + 3 <= max_leaves; ++l) {
             const PositionTree::Leaf& leaf = b.tree.leaf(l);
-            if (leaf.depth >= settings_.max_depth ||
-                b.q_count[l] < settings_.min_samples_to_split ||
+            if (leaf.depth >= settings_.max_depth || b.count[l] < settings_.min_samples_to_split ||
                 leaf.size * leaf.size * b.value[l] <= settings_.split_fraction * bin_mass)
                 continue;
             b.tree.split(l);
-            // The four children start from the parent's estimate.
-            const double sum = b.q_sum[l] / 4, count = b.q_count[l] / 4;
-            b.q_sum[l] = sum;
-            b.q_count[l] = count;
-            b.q_sum.insert(b.q_sum.end(), 3, sum);
-            b.q_count.insert(b.q_count.end(), 3, count);
+            // The four children start from the parent's sums, shared out.
+            for (std::vector<double>* v : {&b.q_sum, &b.root_sum, &b.count}) {
+                (*v)[l] /= 4;
+                v->insert(v->end(), 3, (*v)[l]);
+            }
             leaves += 3;
         }
     }
@@ -85,44 +85,57 @@ void LearnedDensity::update() {
 }
 
 void LearnedDensity::rebuild() {
+    double all_q = 0, all_root = 0, all_count = 0;
+    for (const Bin& b : bins_)
+        for (std::size_t l = 0; l < b.count.size(); ++l) {
+            all_q += b.q_sum[l];
+            all_root += b.root_sum[l];
+            all_count += b.count[l];
+        }
+    const double k = settings_.prior_samples;
+    const double mean_q = all_count > 0 ? all_q / all_count : 0.0,
+                 mean_root = all_count > 0 ? all_root / all_count : 0.0;
     std::vector<double> masses;
     uint32_t first = 0;
     bin_of_leaf_.clear();
     for (std::size_t i = 0; i < bins_.size(); ++i) {
         Bin& b = bins_[i];
         const int n = b.tree.leaf_count();
-        b.q_sum.resize(n, 0.0);
-        b.q_count.resize(n, 0.0);
-        b.value.assign(n, 0.0);
+        for (std::vector<double>* v : {&b.q_sum, &b.root_sum, &b.count}) v->resize(n, 0.0);
+        b.value = b.tree.shrunk_means(b.root_sum, b.count, k, mean_root);
         std::vector<double> w(n);
+        double bin_q = 0, bin_count = 0;
         for (int l = 0; l < n; ++l) {
-            if (b.q_count[l] > 0) b.value[l] = std::sqrt(b.q_sum[l] / b.q_count[l]);
             w[l] = b.tree.leaf(l).size * b.tree.leaf(l).size * b.value[l];
+            bin_q += b.q_sum[l];
+            bin_count += b.count[l];
         }
         b.leaf_choice = Distribution1D(w);
-        masses.push_back(b.weight * b.leaf_choice.total());
+        const double shrunk_q = bin_count + k > 0 ? (bin_q + k * mean_q) / (bin_count + k) : 0.0;
+        masses.push_back(b.leaf_choice.total() > 0 ? b.weight * std::sqrt(shrunk_q) : 0.0);
         b.first_leaf = first;
         first += static_cast<uint32_t>(n);
         bin_of_leaf_.insert(bin_of_leaf_.end(), n, static_cast<int>(i));
     }
     total_leaves_ = first;
     bin_choice_ = Distribution1D(masses);
-    total_mass_ = bin_choice_.total();
 }
 
 std::size_t LearnedDensity::leaves_with_data() const {
     std::size_t n = 0;
     for (const Bin& b : bins_)
-        for (double c : b.q_count) n += c > 0;
+        for (double c : b.count) n += c > 0;
     return n;
 }
 
 std::size_t LearnedDensity::memory_bytes() const {
     std::size_t bytes = sizeof(*this) + bin_of_leaf_.capacity() * sizeof(int);
     for (const Bin& b : bins_)
-        bytes += sizeof(Bin) + b.tree.bytes() +
-                 (b.q_sum.capacity() + b.q_count.capacity() + b.value.capacity()) * sizeof(double) +
-                 3 * b.tree.leaf_count() * sizeof(double);
+        bytes +=
+            sizeof(Bin) + b.tree.bytes() +
+            (b.q_sum.capacity() + b.root_sum.capacity() + b.count.capacity() + b.value.capacity()) *
+                sizeof(double) +
+            3 * b.tree.leaf_count() * sizeof(double);
     for (const auto& pending : pending_) bytes += pending.capacity() * sizeof(double);
     return bytes;
 }

@@ -1,8 +1,14 @@
 #pragma once
-// A density learned from feedback, p ∝ w_b sqrt(<Q>), piecewise constant over bins (each a
-// quadtree over [-1, 1]²). Q = Σ_P A_P² does not depend on how rays are emitted, so the
-// samples of all passes pool. Leaves split where the learned mass concentrates, under a
-// memory bound. Shared by the adaptive strategies, which differ in what a bin is.
+// A density learned from feedback Q = Σ_P A_P², piecewise constant over bins (each a quadtree
+// over [-1, 1]²). Q does not depend on how rays are emitted, so the samples of all passes
+// pool. Leaves split where the learned mass concentrates, under a memory bound. Shared by the
+// adaptive strategies, which differ in what a bin is.
+//
+// Density (7) asks for p ∝ w sqrt(<Q>). Q is heavy-tailed (a bounce near a receiver), and a
+// leaf's sqrt(mean Q) from tens of samples reads 0 where the light is rare but matters, so:
+// - a bin's share is w_b sqrt(<Q>_b), its Q pooled over all its leaves (many samples);
+// - within a bin, a leaf's share is area x <sqrt Q>_l, whose samples are far less spread;
+// - every mean is shrunk toward its parent's (PositionTree::shrunk_means).
 #include <tbb/enumerable_thread_specific.h>
 
 #include <utility>
@@ -22,17 +28,20 @@ class LearnedDensity {
         std::size_t memory_bytes = 64u << 20;
         double split_fraction = 0.01;  // a leaf holding more of its bin's mass splits
         double min_samples_to_split = 64;
+        // Pseudo-samples of the parent's mean in every estimate (PositionTree::shrunk_means):
+        // how long a sparse leaf trusts its neighbourhood over its own zeros.
+        double prior_samples = 16;
     };
     static constexpr uint32_t kNoLeaf = 0xFFFFFFFF;
 
     // bin_weights: the prior w_b of each bin (e.g. the flux it stands for).
     LearnedDensity(std::vector<double> bin_weights, Settings settings);
 
-    bool learned() const { return total_mass_ > 0; }
+    bool learned() const { return bin_choice_.total() > 0; }
     // The leaf holding (x, y) in [-1, 1]² of bin b, as a global index; kNoLeaf outside.
     uint32_t leaf(int bin, double x, double y) const;
-    // w_b f_l / Σ_b w_b Σ_l area_l f_l: the density per unit area of [-1,1]² given the bin's
-    // weight, of a point in global leaf `leaf` of bin `bin`.
+    // P(bin) value_l / Σ_l area_l value_l: the density per unit area of [-1,1]² given the
+    // bin's weight, of a point in global leaf `leaf` of bin `bin`.
     double density(int bin, uint32_t leaf) const;
 
     struct Draw {
@@ -57,8 +66,9 @@ class LearnedDensity {
         explicit Bin(int depth, double w) : tree(depth), weight(w) {}
         PositionTree tree;
         double weight;
-        std::vector<double> q_sum, q_count, value;  // per leaf: Σ Q, samples, sqrt(mean)
-        Distribution1D leaf_choice;                 // ∝ area × value
+        std::vector<double> q_sum, root_sum, count;  // per leaf: Σ Q, Σ sqrt(Q), samples
+        std::vector<double> value;                   // per leaf: shrunk <sqrt Q>
+        Distribution1D leaf_choice;                  // ∝ area × value
         uint32_t first_leaf = 0;
     };
     void rebuild();
@@ -67,9 +77,9 @@ class LearnedDensity {
     std::vector<Bin> bins_;
     std::vector<int> bin_of_leaf_;
     Distribution1D bin_choice_;
-    double total_mass_ = 0;
     uint32_t total_leaves_ = 0;
-    tbb::enumerable_thread_specific<std::vector<double>> pending_;  // per thread: (Σ Q, n) per leaf
+    // Per thread: (Σ Q, Σ sqrt Q, n) per leaf.
+    tbb::enumerable_thread_specific<std::vector<double>> pending_;
 };
 
 }  // namespace fenestra

@@ -50,4 +50,38 @@ void PositionTree::split(int i) {
     }
 }
 
+std::vector<double> PositionTree::shrunk_means(const std::vector<double>& sums,
+                                               const std::vector<double>& counts, double k,
+                                               double prior) const {
+    // Children are appended after their parent, so a reverse sweep sums subtrees bottom-up
+    // and a forward sweep shrinks top-down.
+    const std::size_t n = nodes_.size();
+    std::vector<double> s(n, 0.0), c(n, 0.0), mean(n, 0.0);
+    for (std::size_t i = n; i-- > 0;) {
+        const Node& node = nodes_[i];
+        if (node.child < 0) {
+            s[i] = sums[node.leaf];
+            c[i] = counts[node.leaf];
+        } else {
+            for (int j = 0; j < 4; ++j) {
+                s[i] += s[node.child + j];
+                c[i] += c[node.child + j];
+            }
+        }
+    }
+    const auto shrink = [k](double sum, double count, double toward) {
+        return count + k > 0 ? (sum + k * toward) / (count + k) : toward;
+    };
+    mean[0] = shrink(s[0], c[0], prior);
+    for (std::size_t i = 0; i < n; ++i)
+        if (nodes_[i].child >= 0)
+            for (int j = 0; j < 4; ++j) {
+                const int ch = nodes_[i].child + j;
+                mean[ch] = shrink(s[ch], c[ch], mean[i]);
+            }
+    std::vector<double> out(leaves_.size());
+    for (std::size_t l = 0; l < leaves_.size(); ++l) out[l] = mean[leaf_node_[l]];
+    return out;
+}
+
 }  // namespace fenestra

@@ -21,6 +21,13 @@ class PositionTree {
     int find(double x, double y) const;
     // Splits leaf i into four; the new leaves are i (lower left) and three appended at the end.
     void split(int i);
+    // Per leaf, the mean of its samples shrunk toward its parent's, recursively from the root
+    // (which is shrunk toward `prior`): (S + k m_parent) / (n + k) at every node, S and n
+    // summed over the node's leaves. A leaf with few samples inherits its neighbourhood's mean
+    // instead of the zero it would read before its first rare hit.
+    std::vector<double> shrunk_means(const std::vector<double>& sums,
+                                     const std::vector<double>& counts, double k,
+                                     double prior) const;
     std::size_t bytes() const {
         return nodes_.capacity() * sizeof(Node) + leaves_.capacity() * sizeof(Leaf);
     }

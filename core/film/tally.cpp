@@ -54,7 +54,7 @@ void RayScratch::add_sensor(int sensor, double lux) {
     sensor_value_[sensor] += lux;
 }
 
-double RayScratch::fold_into(Tally& tally) {
+double RayScratch::fold_into(Tally& tally, const FeedbackWeights& weights) {
     if (pixels_.empty() && sensors_touched_.empty()) return 0.0;
     double sum_sq = 0;
     std::sort(pixels_.begin(), pixels_.end(),
@@ -69,13 +69,13 @@ double RayScratch::fold_into(Tally& tally) {
         tally.pixel_rgb[3 * p + 2] += v.b;
         double y = v.luminance();
         tally.pixel_sq[p] += y * y;
-        sum_sq += y * y;
+        sum_sq += weights.pixel[p] * y * y;
     }
     for (int s : sensors_touched_) {
         double e = sensor_value_[s];
         tally.sensor_sum[s] += e;
         tally.sensor_sq[s] += e * e;
-        sum_sq += e * e;
+        sum_sq += weights.sensor[s] * e * e;
         sensor_value_[s] = 0.0;
     }
     pixels_.clear();

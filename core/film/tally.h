@@ -5,6 +5,7 @@
 #include <utility>
 #include <vector>
 
+#include "film/feedback_weights.h"
 #include "math/vec3.h"
 
 namespace fenestra {
@@ -45,8 +46,8 @@ class alignas(64) RayScratch {
     explicit RayScratch(std::size_t sensors) : sensor_value_(sensors, 0.0) {}
     void add_pixel(int pixel, Rgb value) { pixels_.emplace_back(pixel, value); }
     void add_sensor(int sensor, double lux);
-    // Folds the ray into `tally`; returns the sum of its squared values (Y), then clears.
-    double fold_into(Tally& tally);
+    // Folds the ray into `tally` and clears; returns Σ w_P y_P² over the receivers it reached.
+    double fold_into(Tally& tally, const FeedbackWeights& weights);
 
   private:
     std::vector<std::pair<int, Rgb>> pixels_;

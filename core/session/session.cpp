@@ -48,7 +48,8 @@ Session::Session(const SceneDesc& scene, std::optional<Camera> camera,
       strategy_(make_emission(options_.emission, sources_, options_.defensive)),
       tracer_(scene_, receivers_),
       direct_light_(sources_, receivers_, options_.sky_samples),
-      arena_(arena_threads(options_.threads)) {
+      arena_(arena_threads(options_.threads)),
+      feedback_weights_(receivers_.pixel_count(), receivers_.sensors.size()) {
     if (options_.rays_per_pass == 0) throw std::invalid_argument("rays_per_pass must be positive");
     if (options_.sky_samples <= 0) throw std::invalid_argument("sky_samples must be positive");
     if (options_.direct_passes <= 0) throw std::invalid_argument("direct_passes must be positive");
@@ -73,6 +74,7 @@ void Session::restart(std::optional<Camera> camera) {
     const std::size_t pixels = receivers_.pixel_count(), sensors_n = receivers_.sensors.size();
     for (Tally& t : chunk_tallies_) t = Tally(pixels, sensors_n);
     direct_stage_ = forward_ = direct_ = Tally(pixels, sensors_n);
+    feedback_weights_ = FeedbackWeights(pixels, sensors_n);
     rays_ = 0;
     direct_samples_ = passes_ = 0;
     seconds_ = 0;
@@ -131,7 +133,7 @@ bool Session::run_pass(const std::function<bool()>& stop) {
                         }
                         EmittedRay ray = strategy_->sample(rng);
                         tracer_.trace(ray, rng, scratch);
-                        const double sum_sq = scratch.fold_into(tally);
+                        const double sum_sq = scratch.fold_into(tally, feedback_weights_);
                         const double g_over_p = ray.flux_luminance();
                         // Every ray, zero or not: learned means count the rays that missed.
                         strategy_->feedback(ray,
@@ -196,6 +198,10 @@ bool Session::run_pass(const std::function<bool()>& stop) {
     rays_ += n;
     ++passes_;
     useful_per_pass_.push_back(n ? static_cast<double>(useful) / n : 0.0);
+    std::vector<double> luminance(receivers_.pixel_count()), illuminance(sensor_count());
+    for (std::size_t p = 0; p < luminance.size(); ++p) luminance[p] = pixel_mean(p).luminance();
+    for (std::size_t s = 0; s < illuminance.size(); ++s) illuminance[s] = sensor_mean(s);
+    feedback_weights_ = FeedbackWeights::relative(luminance, illuminance);
     strategy_->end_pass();
     return true;
 }
@@ -208,16 +214,25 @@ FrameImage Session::frame() const {
     const std::size_t pixels = receivers_.pixel_count();
     f.rgb.resize(3 * pixels);
     f.luminance.resize(pixels);
-    const double fwd = rays_ ? 1.0 / rays_ : 0.0,
-                 dir = direct_samples_ ? 1.0 / direct_samples_ : 0.0;
     for (std::size_t p = 0; p < pixels; ++p) {
-        Rgb v = forward_.pixel(p) * fwd + direct_.pixel(p) * dir;
+        const Rgb v = pixel_mean(p);
         f.rgb[3 * p] = static_cast<float>(v.r);
         f.rgb[3 * p + 1] = static_cast<float>(v.g);
         f.rgb[3 * p + 2] = static_cast<float>(v.b);
         f.luminance[p] = static_cast<float>(v.luminance());
     }
     return f;
+}
+
+Rgb Session::pixel_mean(std::size_t p) const {
+    const double fwd = rays_ ? 1.0 / rays_ : 0.0,
+                 dir = direct_samples_ ? 1.0 / direct_samples_ : 0.0;
+    return forward_.pixel(p) * fwd + direct_.pixel(p) * dir;
+}
+
+double Session::sensor_mean(std::size_t s) const {
+    return estimate(forward_.sensor_sum[s], forward_.sensor_sq[s], double(rays_)).mean +
+           estimate(direct_.sensor_sum[s], direct_.sensor_sq[s], direct_samples_).mean;
 }
 
 std::vector<float> Session::luminance_error() const {
@@ -236,9 +251,7 @@ std::vector<float> Session::luminance_error() const {
 std::vector<double> Session::illuminance() const {
     std::lock_guard<std::mutex> lock(results_mutex_);
     std::vector<double> e(sensor_count());
-    for (std::size_t s = 0; s < e.size(); ++s)
-        e[s] = estimate(forward_.sensor_sum[s], forward_.sensor_sq[s], double(rays_)).mean +
-               estimate(direct_.sensor_sum[s], direct_.sensor_sq[s], direct_samples_).mean;
+    for (std::size_t s = 0; s < e.size(); ++s) e[s] = sensor_mean(s);
     return e;
 }
 

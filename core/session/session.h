@@ -15,6 +15,7 @@
 
 #include "emission/emission_strategy.h"
 #include "emission/light_sources.h"
+#include "film/feedback_weights.h"
 #include "film/tally.h"
 #include "io/image_output.h"
 #include "scene/scene.h"
@@ -76,6 +77,9 @@ class Session {
 
   private:
     bool run_pass(const std::function<bool()>& stop);
+    // The current estimates; the caller holds results_mutex_.
+    Rgb pixel_mean(std::size_t p) const;
+    double sensor_mean(std::size_t s) const;
 
     SceneDesc desc_;
     SessionOptions options_;
@@ -91,6 +95,7 @@ class Session {
     // own random stream, so results depend on the seed and thread count only.
     std::vector<Tally> chunk_tallies_;
     std::vector<RayScratch> chunk_scratch_;
+    FeedbackWeights feedback_weights_;  // from the estimates after the last pass
     Tally direct_stage_;
 
     mutable std::mutex results_mutex_;

@@ -1,0 +1,23 @@
+#pragma once
+// How much each receiver counts in the feedback Σ_P w_P A_P² that a learning strategy gets.
+// The article sums A_P² as it is (absolute variance), which lets the brightest pixels, a sun
+// patch thousands of cd/m² bright, decide where every ray goes, and adds cd/m² to lux. Here
+// every receiver counts by its relative variance, w_P = 1 / L_P², with L_P the current
+// estimate (floored at a tenth of the mean, so black and not-yet-reached receivers stay
+// bounded), and the sensors together count as much as the image.
+#include <cstddef>
+#include <vector>
+
+namespace fenestra {
+
+struct FeedbackWeights {
+    std::vector<double> pixel, sensor;
+
+    // All zero: no feedback until there is an estimate to weigh it by.
+    FeedbackWeights(std::size_t pixels, std::size_t sensors) : pixel(pixels), sensor(sensors) {}
+    // From the current estimates: luminance per pixel, illuminance per sensor.
+    static FeedbackWeights relative(const std::vector<double>& luminance,
+                                    const std::vector<double>& illuminance);
+};
+
+}  // namespace fenestra

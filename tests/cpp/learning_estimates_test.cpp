@@ -1,0 +1,60 @@
+// The estimates learning rests on: shrunk leaf means (PositionTree::shrunk_means) and the
+// relative feedback weights (FeedbackWeights::relative), against hand-computed values.
+#include <gtest/gtest.h>
+
+#include "emission/position_tree.h"
+#include "film/feedback_weights.h"
+
+namespace fenestra {
+namespace {
+
+TEST(ShrunkMeans, NoPseudoSamplesGiveEachLeafItsOwnMean) {
+    PositionTree tree(1);  // four leaves under the root
+    const std::vector<double> sums = {4, 0, 9, 1}, counts = {2, 5, 3, 1};
+    const std::vector<double> m = tree.shrunk_means(sums, counts, 0.0, 123.0);
+    EXPECT_DOUBLE_EQ(m[0], 2.0);
+    EXPECT_DOUBLE_EQ(m[1], 0.0);
+    EXPECT_DOUBLE_EQ(m[2], 3.0);
+    EXPECT_DOUBLE_EQ(m[3], 1.0);
+}
+
+TEST(ShrunkMeans, SparseLeavesLeanOnTheirParentAndAnEmptyOneTakesIt) {
+    PositionTree tree(1);
+    tree.split(0);  // leaf 0 becomes four: leaves 0, 4, 5, 6 share a parent
+    const std::vector<double> sums = {8, 0, 0, 0, 0, 0, 0}, counts = {4, 4, 4, 4, 0, 4, 4};
+    const double k = 4, prior = 1;
+    const std::vector<double> m = tree.shrunk_means(sums, counts, k, prior);
+    // Root: 8 over 24 samples, with 4 pseudo-samples of the prior 1.
+    const double root = (8 + k * prior) / (24 + k);
+    // The split node: 8 over 12 samples, shrunk toward the root.
+    const double node = (8 + k * root) / (12 + k);
+    EXPECT_DOUBLE_EQ(m[0], (8 + k * node) / (4 + k));
+    EXPECT_DOUBLE_EQ(m[4], node);  // no samples of its own
+    EXPECT_DOUBLE_EQ(m[5], (0 + k * node) / (4 + k));
+    EXPECT_DOUBLE_EQ(m[1], (0 + k * root) / (4 + k));  // a leaf straight under the root
+    EXPECT_GT(m[1], 0.0);                              // zeros so far, but not written off
+}
+
+TEST(FeedbackWeights, StartAtZeroSoNothingIsLearnedBeforeAnEstimate) {
+    const FeedbackWeights w(3, 2);
+    EXPECT_EQ(w.pixel, std::vector<double>(3, 0.0));
+    EXPECT_EQ(w.sensor, std::vector<double>(2, 0.0));
+    const FeedbackWeights dark = FeedbackWeights::relative({0, 0}, {0});
+    EXPECT_EQ(dark.pixel, std::vector<double>(2, 0.0));
+    EXPECT_EQ(dark.sensor, std::vector<double>(1, 0.0));
+}
+
+TEST(FeedbackWeights, InverseSquaresFlooredAtATenthOfTheMeanSensorsCountAsTheImage) {
+    // Mean luminance 100, floor 10; mean illuminance 400, floor 40; 4 pixels, 2 sensors.
+    const FeedbackWeights w = FeedbackWeights::relative({200, 100, 0, 100}, {700, 100});
+    EXPECT_DOUBLE_EQ(w.pixel[0], 1.0 / (200.0 * 200.0));
+    EXPECT_DOUBLE_EQ(w.pixel[1], 1.0 / (100.0 * 100.0));
+    EXPECT_DOUBLE_EQ(w.pixel[2], 1.0 / (10.0 * 10.0));
+    EXPECT_DOUBLE_EQ(w.sensor[0], 2.0 / (700.0 * 700.0));
+    EXPECT_DOUBLE_EQ(w.sensor[1], 2.0 / (100.0 * 100.0));
+    const FeedbackWeights sensors_only = FeedbackWeights::relative({}, {50, 50});
+    EXPECT_DOUBLE_EQ(sensors_only.sensor[0], 1.0 / 2500.0);
+}
+
+}  // namespace
+}  // namespace fenestra
