@@ -1,8 +1,9 @@
 """Issue 4: equal-time comparison of `uniform`, `portal`, `adaptive` and `portal+adaptive`
-on the inner room and the house (and its snow variant), against a long reference render;
-RMS over time, one PNG per scene; and how long the learned density takes to learn (the
-time until the useful fraction per pass reaches 90% of its final value). Sessions run with
-the camera only (no sensors), so the learned density serves the image that is measured.
+on the inner room and the house (and its snow variant), against a long reference render
+(bench/equal_time.py); RMS over time, one PNG per scene; and how long the learned density
+takes to learn (the time until the useful fraction per pass reaches 90% of its final value).
+Sessions run with the camera only (no sensors), so the learned density serves the image that
+is measured.
 
 Targets: inner room adaptive >= 3x and portal+adaptive >= 5x lower RMS than uniform; house
 adaptive >= 6x (the article: 1.66x and 4.25x).
@@ -10,15 +11,13 @@ adaptive >= 6x (the article: 1.66x and 4.25x).
 from __future__ import annotations
 
 import argparse
-import pathlib
 
 import numpy as np
 
-from equal_time import fx
+from equal_time import Result, Strategy, compare, fx, reference, table
 from perf_doc import ROOT, update_section
 
 RESULTS = ROOT / "bench" / "results"
-NO_SENSORS = fx.Sensors(np.zeros((0, 3)), np.zeros((0, 3)))
 SCENES = {
     "inner_room": ("scenes/inner_room/inner_room.fenestra.json",
                    ["uniform", "portal", "adaptive", "portal+adaptive"]),
@@ -28,51 +27,27 @@ SCENES = {
 }
 
 
-def region(session, scene) -> np.ndarray:
-    x0, y0, x1, y1 = scene.region
-    return session.luminance()[y0:y1, x0:x1].astype(np.float64)
-
-
-def reference(name: str, file: str, emission: str, seconds: float) -> np.ndarray:
-    cache = RESULTS / f"{name}_{emission.replace('+', '_')}_{seconds:g}s.npy"
-    if cache.exists():
-        return np.load(cache)
-    scene = fx.load_scene(str(ROOT / file))
-    s = fx.Session(scene, sensors=NO_SENSORS, emission=emission, seed=999)
+def learn_seconds(file: str, emission: str, seconds: float) -> float:
+    """When the useful fraction per pass first reaches 90% of its final value (the mean of
+    the last 10% of passes), at the run's average pass rate."""
+    s = fx.Session(fx.load_scene(str(ROOT / file)), sensors=fx.Sensors(np.zeros((0, 3)),
+                   np.zeros((0, 3))), emission=emission, seed=7)
     s.run(seconds=seconds)
-    RESULTS.mkdir(parents=True, exist_ok=True)
-    np.save(cache, region(s, scene))
-    return np.load(cache)
-
-
-def converge(file: str, emission: str, seconds: float, step: float, ref: np.ndarray) -> dict:
-    scene = fx.load_scene(str(ROOT / file))
-    s = fx.Session(scene, sensors=NO_SENSORS, emission=emission, seed=1)
-    times, rms = [], []
-    while s.stats()["seconds"] < seconds:
-        s.run(seconds=step)
-        image = region(s, scene)
-        times.append(s.stats()["seconds"])
-        rms.append(float(np.sqrt(np.mean((image - ref) ** 2))))
     st = s.stats()
     useful = np.asarray(st["useful_fraction_per_pass"])
-    # Time to learn: first pass whose useful fraction reaches 90% of the final one (mean of
-    # the last 10% of passes), converted to seconds at the run's average pass rate.
     final = useful[-max(1, len(useful) // 10):].mean() if len(useful) else 0.0
     first = int(np.argmax(useful >= 0.9 * final)) if final > 0 else 0
-    learn_seconds = st["seconds"] * (first + 1) / max(1, len(useful))
-    return {"emission": emission, "mean": float(region(s, scene).mean()), "rms": rms[-1],
-            "times": times, "rms_curve": rms, "rays": st["rays_emitted"],
-            "useful": st["useful_fraction"], "learn_seconds": learn_seconds}
+    return st["seconds"] * (first + 1) / max(1, len(useful))
 
 
-def plot(name: str, runs: list[dict]) -> str:
+def plot(name: str, runs: list[Result]) -> str:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(6, 4))
     for r in runs:
-        ax.loglog(r["times"], r["rms_curve"], label=r["emission"])
+        t, rms = zip(*r.curve)
+        ax.loglog(t, np.maximum(rms, 1e-9), label=r.strategy.label)
     ax.set_xlabel("seconds (2 cores)")
     ax.set_ylabel("RMS error over the region, cd/m²")
     ax.set_title(name)
@@ -94,30 +69,26 @@ def main() -> None:
     args = p.parse_args()
     for name in args.scenes:
         file, strategies = SCENES[name]
-        ref = reference(name, file, args.reference_emission, args.reference_seconds)
-        runs = [converge(file, e, args.seconds, args.step, ref) for e in strategies]
-        for r in runs:
-            print(f"{name:12s} {r['emission']:16s} mean {r['mean']:9.3f} RMS {r['rms']:9.4g} "
-                  f"useful {r['useful']:.4f} learn {r['learn_seconds']:.1f} s", flush=True)
-        base = runs[0]["rms"]
-        rows = ["| emission | mean cd/m² | RMS cd/m² | RMS ratio vs uniform | variance ratio | rays | "
-                "useful fraction | time to learn |", "|---|---|---|---|---|---|---|---|",
-                f"| reference ({args.reference_emission}, {args.reference_seconds:g} s) | {ref.mean():.3f} "
-                "| | | | | | |"]
-        for r in runs:
-            ratio = base / r["rms"] if r["rms"] > 0 else float("inf")
-            learn = f"{r['learn_seconds']:.1f} s" if "adaptive" in r["emission"] else ""
-            rows.append(f"| {r['emission']} | {r['mean']:.3f} | {r['rms']:.4g} | {ratio:.2f}× | "
-                        f"{ratio ** 2:.1f}× | {r['rays']:,} | {r['useful']:.4f} | {learn} |")
+        path = str(ROOT / file)
+        ref_strategy = Strategy(args.reference_emission, path, args.reference_emission)
+        ref = reference(ref_strategy, args.reference_seconds,
+                        RESULTS / f"{name}_{args.reference_emission.replace('+', '_')}_"
+                        f"{args.reference_seconds:g}s_halves.npy", camera_only=True)
+        runs = compare([Strategy(e, path, e) for e in strategies], ref, args.seconds, args.step,
+                       camera_only=True)
+        learn = {e: f"{learn_seconds(file, e, args.seconds):.1f} s" for e in strategies
+                 if "adaptive" in e}
         png = plot(name, runs)
         update_section(f"adaptive_{name}", "\n".join([
             f"## Learned emission density on `{name}`",
             "",
-            f"Equal time: {args.seconds:g} s per strategy, camera only; RMS of the per-pixel",
-            "error over the scene's region against the reference. The time to learn is when the",
-            "useful fraction per pass first reaches 90% of its final value.",
+            f"Equal time: {args.seconds:g} s per strategy and seed, camera only; RMS of the",
+            "per-pixel error over the scene's region against the reference, averaged over two",
+            "seeds, with the reference's own variance (from its two halves) removed. The time",
+            "to learn is when the useful fraction per pass first reaches 90% of its final value.",
             "",
-            *rows,
+            table(runs, ref, f"{args.reference_emission}, {args.reference_seconds:g} s", learn,
+                  "time to learn"),
             "",
             f"![RMS over time]({png})",
         ]))

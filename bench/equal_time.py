@@ -1,6 +1,12 @@
 """Equal-time comparison of emission strategies against a long reference render: mean and
 RMS error of the luminance over the scene's measurement region, the variance ratio against
-`uniform`, and the useful fraction. Shared by the portal and adaptive benchmarks."""
+`uniform`, and the useful fraction. Shared by the portal and adaptive benchmarks.
+
+The reference is itself a Monte Carlo render, so its own noise adds to every strategy's
+squared error. It is rendered as two independent halves: the spread between them estimates
+its per-pixel variance, which is subtracted from each strategy's mean squared error. Each
+strategy runs twice (two seeds) and its squared error is averaged over both runs, since
+per-pixel errors of light tracing are heavy-tailed."""
 from __future__ import annotations
 
 import dataclasses
@@ -12,6 +18,9 @@ import numpy as np
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "python_addon"))
 import fenestra as fx  # noqa: E402
 
+NO_SENSORS = fx.Sensors(np.zeros((0, 3)), np.zeros((0, 3)))
+SEEDS = (1, 2)
+
 
 @dataclasses.dataclass
 class Strategy:
@@ -22,6 +31,16 @@ class Strategy:
 
 
 @dataclasses.dataclass
+class Reference:
+    mean: np.ndarray      # region luminance, both halves averaged
+    variance: np.ndarray  # per-pixel variance of `mean`, from the halves' spread
+
+    def rms(self, image: np.ndarray) -> float:
+        """RMS error of `image` against the truth, the reference's own variance removed."""
+        return float(np.sqrt(max(0.0, np.mean((image - self.mean) ** 2 - self.variance))))
+
+
+@dataclasses.dataclass
 class Result:
     strategy: Strategy
     mean: float
@@ -29,6 +48,7 @@ class Result:
     rays: int
     useful_fraction: float
     seconds: float
+    curve: list[tuple[float, float]]  # (seconds, RMS) of the first run, step by step
 
 
 def region_of(scene) -> tuple[int, int, int, int]:
@@ -37,45 +57,72 @@ def region_of(scene) -> tuple[int, int, int, int]:
     return scene.region
 
 
-def render(scene_file: str, emission: str, defensive: float | None, seconds: float, seed: int,
-           threads: int = 0) -> tuple[np.ndarray, dict]:
+def session(scene_file: str, emission: str, defensive: float | None, seed: int,
+            camera_only: bool) -> tuple[fx.Session, tuple[int, int, int, int]]:
     scene = fx.load_scene(scene_file)
-    session = fx.Session(scene, emission=emission, defensive=defensive, seed=seed, threads=threads)
-    session.run(seconds=seconds)
-    x0, y0, x1, y1 = region_of(scene)
-    return session.luminance()[y0:y1, x0:x1].astype(np.float64), session.stats()
+    s = fx.Session(scene, sensors=NO_SENSORS if camera_only else None, emission=emission,
+                   defensive=defensive, seed=seed)
+    return s, region_of(scene)
 
 
-def reference(scene_file: str, emission: str, defensive: float | None, seconds: float,
-              cache: pathlib.Path) -> np.ndarray:
-    """A long render of the region, cached on disk (keyed by its settings)."""
+def region_image(s: fx.Session, region: tuple[int, int, int, int]) -> np.ndarray:
+    x0, y0, x1, y1 = region
+    return s.luminance()[y0:y1, x0:x1].astype(np.float64)
+
+
+def reference(strategy: Strategy, seconds: float, cache: pathlib.Path,
+              camera_only: bool = False) -> Reference:
+    """A long render of the region in two halves, cached on disk (keyed by its settings)."""
     cache.parent.mkdir(parents=True, exist_ok=True)
-    if cache.exists():
-        return np.load(cache)
-    image, _ = render(scene_file, emission, defensive, seconds, seed=12345)
-    np.save(cache, image)
-    return image
+    if not cache.exists():
+        halves = []
+        for seed in (12345, 54321):
+            s, region = session(strategy.scene, strategy.emission, strategy.defensive, seed,
+                                camera_only)
+            s.run(seconds=seconds / 2)
+            halves.append(region_image(s, region))
+        np.save(cache, np.stack(halves))
+    a, b = np.load(cache)
+    return Reference((a + b) / 2, (a - b) ** 2 / 4)
 
 
-def compare(strategies: list[Strategy], ref: np.ndarray, seconds: float, seed: int = 1) -> list[Result]:
+def compare(strategies: list[Strategy], ref: Reference, seconds: float, step: float | None = None,
+            camera_only: bool = False) -> list[Result]:
+    """Each strategy for `seconds` per seed; `step` also records its RMS along the way."""
     results = []
-    for s in strategies:
-        image, st = render(s.scene, s.emission, s.defensive, seconds, seed)
-        rms = float(np.sqrt(np.mean((image - ref) ** 2)))
-        results.append(Result(s, float(image.mean()), rms, st["rays_emitted"], st["useful_fraction"],
-                              st["seconds"]))
-        print(f"{s.label:40s} mean {image.mean():9.3f}  RMS {rms:9.3f}  rays {st['rays_emitted']:>11,}"
-              f"  useful {st['useful_fraction']:.4f}", flush=True)
+    for st in strategies:
+        squared, means, curve = [], [], []
+        for seed in SEEDS:
+            s, region = session(st.scene, st.emission, st.defensive, seed, camera_only)
+            while s.stats()["seconds"] < seconds:
+                s.run(seconds=min(step or seconds, seconds - s.stats()["seconds"] + 1e-3))
+                if seed == SEEDS[0]:
+                    curve.append((s.stats()["seconds"], ref.rms(region_image(s, region))))
+            image = region_image(s, region)
+            squared.append(np.mean((image - ref.mean) ** 2 - ref.variance))
+            means.append(image.mean())
+            stats = s.stats()
+        r = Result(st, float(np.mean(means)), float(np.sqrt(max(0.0, np.mean(squared)))),
+                   stats["rays_emitted"], stats["useful_fraction"], stats["seconds"], curve)
+        results.append(r)
+        print(f"{st.label:40s} mean {r.mean:9.3f}  RMS {r.rms:9.4g}  rays {r.rays:>11,}"
+              f"  useful {r.useful_fraction:.4f}", flush=True)
     return results
 
 
-def table(results: list[Result], ref: np.ndarray) -> str:
+def table(results: list[Result], ref: Reference, reference_label: str,
+          extra: dict[str, str] | None = None, extra_header: str = "") -> str:
+    """Markdown rows; `extra` adds a column (keyed by label) under `extra_header`."""
     base = results[0].rms
-    rows = ["| emission | mean cd/m² | RMS cd/m² | RMS ratio vs uniform | variance ratio | rays | useful fraction |",
-            "|---|---|---|---|---|---|---|",
-            f"| reference | {ref.mean():.2f} | | | | | |"]
+    more = f" {extra_header} |" if extra is not None else ""
+    rows = ["| emission | mean cd/m² | RMS cd/m² | RMS ratio vs uniform | variance ratio | rays "
+            f"| useful fraction |{more}",
+            "|---|---|---|---|---|---|---|" + ("---|" if extra is not None else ""),
+            f"| reference ({reference_label}) | {ref.mean.mean():.3g} | | | | | |"
+            + (" |" if extra is not None else "")]
     for r in results:
         ratio = base / r.rms if r.rms > 0 else float("inf")
-        rows.append(f"| {r.strategy.label} | {r.mean:.2f} | {r.rms:.3g} | {ratio:.2f}× | {ratio ** 2:.1f}× "
-                    f"| {r.rays:,} | {r.useful_fraction:.4f} |")
+        cell = f" {extra.get(r.strategy.label, '')} |" if extra is not None else ""
+        rows.append(f"| {r.strategy.label} | {r.mean:.3g} | {r.rms:.3g} | {ratio:.2f}× | "
+                    f"{ratio ** 2:.1f}× | {r.rays:,} | {r.useful_fraction:.4f} |{cell}")
     return "\n".join(rows)
