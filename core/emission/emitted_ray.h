@@ -18,6 +18,7 @@ struct EmittedRay {
     uint32_t triangle = 0;  // Surface: the emitting triangle
     uint32_t emitter = 0;   // Surface: its index among the scene's emitting triangles
     uint32_t cell = 0;      // strategy-specific index for feedback
+    uint8_t part = 0;       // which part of a mixed strategy drew the ray, for its feedback
     double flux_luminance() const { return flux.luminance(); }
 };
 

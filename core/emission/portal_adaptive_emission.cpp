@@ -7,9 +7,16 @@
 namespace fenestra {
 namespace {
 
+// Half the memory bound each for the two learned parts.
+LearnedDensity::Settings half_memory() {
+    LearnedDensity::Settings s;
+    s.memory_bytes /= 2;
+    return s;
+}
+
 // Fewer leaves to start with when there are many bins, so the start fits the memory bound.
 LearnedDensity::Settings settings_for(std::size_t bins) {
-    LearnedDensity::Settings s;
+    LearnedDensity::Settings s = half_memory();
     while (s.initial_depth > 0 &&
            bins * (std::size_t(1) << (2 * s.initial_depth)) * 128 > s.memory_bytes / 4)
         --s.initial_depth;
@@ -26,10 +33,12 @@ PortalAdaptiveEmission::PortalAdaptiveEmission(const LightSources& sources, doub
       regions_(sources, AdaptiveEmission::kThetaRegions, AdaptiveEmission::kPhiRegions) {
     const Portals& portals = portal_.portals();
     if (portals.empty()) {
-        without_portals_ =
+        adaptive_ =
             std::make_unique<AdaptiveEmission>(sources, AdaptiveEmission::kDefaultDefensive);
         return;
     }
+    adaptive_ = std::make_unique<AdaptiveEmission>(sources, AdaptiveEmission::kDefaultDefensive,
+                                                   half_memory());
     const auto& planes = portals.planes();
     const std::size_t np = planes.size();
     region_flux_.assign(regions_.count() * np, 0.0);
@@ -85,12 +94,18 @@ double PortalAdaptiveEmission::learned_density(const EmittedRay& ray,
     return sum / static_cast<double>(crossings.size());
 }
 
-double PortalAdaptiveEmission::density(const EmittedRay& ray) const {
-    if (without_portals_) return without_portals_->density(ray);
+double PortalAdaptiveEmission::through_portals_density(
+    const EmittedRay& ray, const std::vector<PortalCrossing>& crossings) const {
     if (!learned_->learned() || ray.source == Source::Surface) return portal_.density(ray);
+    return defensive_ * portal_.density(ray) + (1 - defensive_) * learned_density(ray, crossings);
+}
+
+double PortalAdaptiveEmission::density(const EmittedRay& ray) const {
+    if (portal_.portals().empty()) return adaptive_->density(ray);
     std::vector<PortalCrossing> crossings;
     portal_.portals().crossings(ray.origin, ray.direction, &crossings);
-    return defensive_ * portal_.density(ray) + (1 - defensive_) * learned_density(ray, crossings);
+    return kAdaptiveShare * adaptive_->density(ray) +
+           (1 - kAdaptiveShare) * through_portals_density(ray, crossings);
 }
 
 EmittedRay PortalAdaptiveEmission::propose_learned(Rng& rng) const {
@@ -124,7 +139,16 @@ EmittedRay PortalAdaptiveEmission::propose_learned(Rng& rng) const {
 }
 
 EmittedRay PortalAdaptiveEmission::sample(Rng& rng) const {
-    if (without_portals_) return without_portals_->sample(rng);
+    if (portal_.portals().empty()) return adaptive_->sample(rng);
+    if (rng.uniform() >= kAdaptiveShare) return sample_through_portals(rng);
+    EmittedRay ray = adaptive_->sample(rng);
+    ray.part = kAdaptivePart;
+    const double m = density(ray);
+    ray.flux = m > 0 ? ray.radiance / m : Rgb();
+    return ray;
+}
+
+EmittedRay PortalAdaptiveEmission::sample_through_portals(Rng& rng) const {
     const bool learned_proposal = learned_->learned() && rng.uniform() >= defensive_;
     EmittedRay ray = learned_proposal ? propose_learned(rng) : portal_.sample(rng);
     ray.cell = LearnedDensity::kNoLeaf;
@@ -146,25 +170,25 @@ EmittedRay PortalAdaptiveEmission::sample(Rng& rng) const {
         const int b = bin(r, c.triangle);
         ray.cell = learned_->leaf(b, 2 * c.u1 - 1, 2 * c.u2 - 1);
     }
-    const double m = learned_->learned() ? defensive_ * portal_.density(ray) +
-                                               (1 - defensive_) * learned_density(ray, crossings)
-                                         : portal_.density(ray);
+    const double m = kAdaptiveShare * adaptive_->density(ray) +
+                     (1 - kAdaptiveShare) * through_portals_density(ray, crossings);
     ray.flux = m > 0 ? ray.radiance / m : Rgb();
     return ray;
 }
 
 void PortalAdaptiveEmission::feedback(const EmittedRay& ray, double sum_a2) {
-    if (without_portals_) return without_portals_->feedback(ray, sum_a2);
+    if (portal_.portals().empty() || ray.part == kAdaptivePart)
+        return adaptive_->feedback(ray, sum_a2);
     learned_->record(ray.cell, sum_a2);
 }
 
 void PortalAdaptiveEmission::end_pass() {
-    if (without_portals_) return without_portals_->end_pass();
-    learned_->update();
+    adaptive_->end_pass();
+    if (learned_) learned_->update();
 }
 
 std::vector<std::string> PortalAdaptiveEmission::warnings() const {
-    if (without_portals_)
+    if (portal_.portals().empty())
         return {
             "emission 'portal+adaptive': the scene has no portal faces; learning over the "
             "whole scene ('adaptive') instead"};
@@ -172,12 +196,20 @@ std::vector<std::string> PortalAdaptiveEmission::warnings() const {
 }
 
 std::vector<std::pair<std::string, double>> PortalAdaptiveEmission::state() const {
-    if (without_portals_) return without_portals_->state();
-    return {{"cells", static_cast<double>(learned_->leaf_count())},
-            {"cells_with_data", static_cast<double>(learned_->leaves_with_data())},
-            {"memory_bytes", static_cast<double>(learned_->memory_bytes())},
-            {"memory_bound_bytes", static_cast<double>(learned_->settings().memory_bytes)},
-            {"learned", learned_->learned() ? 1.0 : 0.0}};
+    auto state = adaptive_->state();
+    if (!learned_) return state;
+    // The two learned parts together.
+    const std::vector<std::pair<std::string, double>> through_portals = {
+        {"cells", static_cast<double>(learned_->leaf_count())},
+        {"cells_with_data", static_cast<double>(learned_->leaves_with_data())},
+        {"memory_bytes", static_cast<double>(learned_->memory_bytes())},
+        {"memory_bound_bytes", static_cast<double>(learned_->settings().memory_bytes)}};
+    for (auto& [name, value] : state)
+        for (const auto& [other, add] : through_portals)
+            if (name == other) value += add;
+    for (auto& [name, value] : state)
+        if (name == "learned") value = value > 0 || learned_->learned() ? 1.0 : 0.0;
+    return state;
 }
 
 }  // namespace fenestra

@@ -5,8 +5,12 @@
 // Portals::sample_point maps onto it). Directions in a sky region follow g |v·n_t| exactly
 // (rejection against the region's largest |v·n_t|, normalised by the exact fluxes of
 // PortalSkyFlux); lines through N portals are accepted with probability 1/N, as in `portal`.
-// The rest is mixed with `portal` (itself mixed with `uniform`), so any marking stays
-// unbiased. Without portal faces it is `adaptive`.
+// Mixed with `portal` (itself mixed with `uniform`) and with `adaptive` over the whole
+// scene, so any marking stays unbiased, and light that reaches the portals only after a
+// bounce outside (sunlit ground, reveals) or enters through unmarked openings is learned by
+// `adaptive` instead of being left to a few `uniform` rays with large weights. Each learned
+// part learns from the rays it drew, whose distribution inside its cells is the one its
+// means assume. Without portal faces it is `adaptive`.
 #include <memory>
 
 #include "emission/adaptive_emission.h"
@@ -19,7 +23,8 @@ namespace fenestra {
 
 class PortalAdaptiveEmission : public EmissionStrategy {
   public:
-    static constexpr double kDefaultDefensive = 0.2;  // share of rays emitted by `portal`
+    static constexpr double kDefaultDefensive = 0.2;  // share of the rest emitted by `portal`
+    static constexpr double kAdaptiveShare = 0.25;    // share of rays emitted by `adaptive`
 
     PortalAdaptiveEmission(const LightSources& sources, double defensive);
     std::string name() const override { return "portal+adaptive"; }
@@ -37,11 +42,16 @@ class PortalAdaptiveEmission : public EmissionStrategy {
     // Learned density of a daylight line, given the portal crossings it makes.
     double learned_density(const EmittedRay& ray,
                            const std::vector<PortalCrossing>& crossings) const;
+    // The density of the part that emits through the portals: `portal` and the learned one.
+    double through_portals_density(const EmittedRay& ray,
+                                   const std::vector<PortalCrossing>& crossings) const;
     EmittedRay propose_learned(Rng& rng) const;
+    EmittedRay sample_through_portals(Rng& rng) const;
+    static constexpr uint8_t kAdaptivePart = 1;
 
     const LightSources& sources_;
     PortalEmission portal_;
-    std::unique_ptr<AdaptiveEmission> without_portals_;  // when nothing is marked
+    std::unique_ptr<AdaptiveEmission> adaptive_;  // alone when nothing is marked
     double defensive_;
     std::size_t triangles_ = 0;
     DirectionRegions regions_;
