@@ -195,10 +195,10 @@ def _same_but_tags(a, b):
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "portal+adaptive, issue 4: light that reaches the panes after a bounce outside is emitted "
-    "only by its 2% uniform share at ~50x uniform's weight; over 6 seeds the region reads ~10% "
-    "low with a reported σ of 0.3-0.7% (with a black exterior it agrees). Mixing the learned "
-    "portal density with `adaptive` instead of `portal` is the likely fix"))
+    "portal+adaptive, issue 4: it now agrees (a quarter of its rays from `adaptive`, which "
+    "learns the light that reaches the panes after a bounce outside; was ~10% low): region "
+    "z = +0.6, every sensor |z| < 2.3 at 300 passes, but the region's σ is 7%, above the 4% "
+    "that makes the comparison meaningful; that heavy tail needs ~900 passes, beyond CI time"))
 def test_portal_adaptive_agrees_with_uniform_on_the_tagged_house(scenes, request):
     """Every window tagged, and the house is light-tight but for its panes; part of the light
     still reaches them after a bounce outside (reveals, facade, roof, ground), which only the
@@ -230,7 +230,12 @@ def test_portal_adaptive_without_portal_faces_warns_and_agrees(scenes, request):
     assert st["emission"] == "portal+adaptive"
     assert any("no portal faces" in w for w in st["warnings"]), st["warnings"]
     assert not ad.stats()["warnings"]
-    assert st["emission_state"] == ad.stats()["emission_state"]
+    # The same learned state; memory_bytes also counts per-thread feedback buffers, made for
+    # whichever worker threads the scheduler ran, so it only has to respect the bound.
+    pa_state, ad_state = dict(st["emission_state"]), dict(ad.stats()["emission_state"])
+    for state in (pa_state, ad_state):
+        assert state.pop("memory_bytes") <= state["memory_bound_bytes"]
+    assert pa_state == ad_state
     assert st["emission_state"]["learned"] == 1.0
     for f in ("luminance", "luminance_error", "illuminance", "illuminance_error"):
         assert getattr(pa, f)().tobytes() == getattr(ad, f)().tobytes(), f

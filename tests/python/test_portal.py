@@ -148,14 +148,14 @@ RUNS = {
     "tw_black portal01": ("tw_black", "portal", 0.1, 64, 13),
     "ir_black portal0": ("ir_black", "portal", 0.0, 192, 21),
     "ir_black portal01": ("ir_black", "portal", 0.1, 192, 22),
-    "ir_black adaptive": ("ir_black", "adaptive", None, 384, 23),
+    "ir_black adaptive": ("ir_black", "adaptive", None, 640, 23),
     "ir_black uniform": ("ir_black", "uniform", None, 128, 24),
     "ir portal01": ("ir", "portal", 0.1, 192, 31),
     "ir adaptive": ("ir", "adaptive", None, 384, 32),
     "ir uniform": ("ir", "uniform", None, 128, 33),
     "ir_gap portal0": ("ir_gap", "portal", 0.0, 64, 41),
     "ir_gap portal01": ("ir_gap", "portal", 0.1, 64, 42),
-    "irw portal01": ("irw", "portal", 0.1, 128, 51),
+    "irw portal01": ("irw", "portal", 0.1, 192, 51),
     "irw_gap portal0": ("irw_gap", "portal", 0.0, 32, 52),
     "irw_gap portal01": ("irw_gap", "portal", 0.1, 256, 53),
     "irw uniform": ("irw", "uniform", None, 256, 54),
@@ -343,8 +343,8 @@ def test_region_error_estimate_matches_spread_over_passes(name):
                                   ("portal01", "adaptive")])
 def test_inner_room_black_exterior_estimators_agree_pairwise(a, b):
     """Portal alpha = 0, portal alpha = 0.1 and adaptive agree on the region mean and all 8
-    sensors. 12.6 M portal rays: region error about 20%, inner sensors 3-5%; 25 M adaptive
-    rays."""
+    sensors. 12.6 M portal rays: region error about 20%, inner sensors 3-5%; 42 M adaptive
+    rays (half are its defensive `uniform` share; 25 M left its inner sensors at 6-10%)."""
     ra, rb = run(f"ir_black {a}"), run(f"ir_black {b}")
     for r in (ra, rb):
         assert_resolved(r, 0.45, 0.08)
@@ -512,10 +512,10 @@ def test_no_portal_faces_warns_and_renders_uniform_bit_for_bit(tags, alpha):
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "adaptive, issue 4: on the inner room its learned density does not find the sky -> doorway "
-    "-> 2 cm slot paths, which are left to its 20% uniform rays (about 1e-7 reach the room); "
-    "over 16 seeds it reads 0.64x portal at 8M rays with error bars that cannot know the "
-    "missing part, rising with run length (heavy-tailed, not biased in expectation)"))
+    "adaptive, issue 4: the inner room is not resolved in CI time. With the learned density "
+    "made robust (coarse regions, shrunk means, 50% defensive) 42 M rays bring five inner "
+    "sensors to 3-4%, but the far one (9.2, 1.2) stays at ~11%: a few rays of its uniform share "
+    "find the sky -> doorway -> slot paths the learned part has not (heavy-tailed, not biased)"))
 def test_committed_inner_room_portal_alpha01_agrees_with_adaptive():
     """Both are unbiased for any marking: they agree on the region mean and all 8 sensors, and
     adaptive agrees with uniform at the outer sensors. Both runs must resolve the inner room
