@@ -35,6 +35,10 @@ FeedbackWeights FeedbackWeights::relative(const std::vector<double>& luminance,
                           : static_cast<double>(luminance.size()) /
                                 static_cast<double>(std::max<std::size_t>(1, illuminance.size()));
     w.sensor = inverse_squares(illuminance, sensor_scale);
+    const auto positive = [](const std::vector<double>& v) {
+        return std::any_of(v.begin(), v.end(), [](double x) { return x > 0; });
+    };
+    w.ready = positive(w.pixel) || positive(w.sensor);
     return w;
 }
 

@@ -12,8 +12,9 @@ namespace fenestra {
 
 struct FeedbackWeights {
     std::vector<double> pixel, sensor;
+    bool ready = false;  // some receiver has an estimate to weigh by
 
-    // All zero: no feedback until there is an estimate to weigh it by.
+    // All zero, not ready: no feedback until there is an estimate to weigh it by.
     FeedbackWeights(std::size_t pixels, std::size_t sensors) : pixel(pixels), sensor(sensors) {}
     // From the current estimates: luminance per pixel, illuminance per sensor.
     static FeedbackWeights relative(const std::vector<double>& luminance,

@@ -136,8 +136,10 @@ bool Session::run_pass(const std::function<bool()>& stop) {
                         const double sum_sq = scratch.fold_into(tally, feedback_weights_);
                         const double g_over_p = ray.flux_luminance();
                         // Every ray, zero or not: learned means count the rays that missed.
-                        strategy_->feedback(ray,
-                                            g_over_p > 0 ? sum_sq / (g_over_p * g_over_p) : 0.0);
+                        // None before there are weights: its zeros would only dilute them.
+                        if (feedback_weights_.ready)
+                            strategy_->feedback(
+                                ray, g_over_p > 0 ? sum_sq / (g_over_p * g_over_p) : 0.0);
                     }
                 }
             },

@@ -37,9 +37,11 @@ TEST(ShrunkMeans, SparseLeavesLeanOnTheirParentAndAnEmptyOneTakesIt) {
 
 TEST(FeedbackWeights, StartAtZeroSoNothingIsLearnedBeforeAnEstimate) {
     const FeedbackWeights w(3, 2);
+    EXPECT_FALSE(w.ready);
     EXPECT_EQ(w.pixel, std::vector<double>(3, 0.0));
     EXPECT_EQ(w.sensor, std::vector<double>(2, 0.0));
     const FeedbackWeights dark = FeedbackWeights::relative({0, 0}, {0});
+    EXPECT_FALSE(dark.ready);
     EXPECT_EQ(dark.pixel, std::vector<double>(2, 0.0));
     EXPECT_EQ(dark.sensor, std::vector<double>(1, 0.0));
 }
@@ -47,6 +49,7 @@ TEST(FeedbackWeights, StartAtZeroSoNothingIsLearnedBeforeAnEstimate) {
 TEST(FeedbackWeights, InverseSquaresFlooredAtATenthOfTheMeanSensorsCountAsTheImage) {
     // Mean luminance 100, floor 10; mean illuminance 400, floor 40; 4 pixels, 2 sensors.
     const FeedbackWeights w = FeedbackWeights::relative({200, 100, 0, 100}, {700, 100});
+    EXPECT_TRUE(w.ready);
     EXPECT_DOUBLE_EQ(w.pixel[0], 1.0 / (200.0 * 200.0));
     EXPECT_DOUBLE_EQ(w.pixel[1], 1.0 / (100.0 * 100.0));
     EXPECT_DOUBLE_EQ(w.pixel[2], 1.0 / (10.0 * 10.0));
