@@ -33,9 +33,10 @@ HOUSE_DIR = ROOT / "scenes" / "house"
 RAYS_PER_PASS = 1 << 16
 # The region (the bedroom's north wall, out of the sun) is the expensive part. With `uniform`
 # only about one pass in five puts light on it (median per-pass contribution 0). With
-# `adaptive` the bulk is well sampled, but ~10% of the mean arrives about once per 40 passes
-# on rays of the defensive share (weight ~ 1/0.2 of uniform's) along paths the learned density
-# neglects. Measured σ² x passes per pass of 2^16 rays (cd²/m⁴): house uniform 6.1e5,
+# `adaptive` the bulk is well sampled, but part of the mean arrives rarely on rays of the
+# defensive share (weight up to 1/0.5 of uniform's) along paths the learned density neglects.
+# Measured (before the learned density was made robust, with defensive 0.2) σ² x passes per
+# pass of 2^16 rays (cd²/m⁴): house uniform 6.1e5,
 # adaptive 3.4e5; snow uniform 7.8e5, adaptive 4.1e5; means ~530 and ~655 cd/m². 3% on the
 # region would take ~2400 + 1300 passes per scene, ~2 min of 2 cores per scene, hence 4%.
 # `portal+adaptive` traces ~0.4 M rays/s here; with every exterior surface black (all light
