@@ -18,12 +18,15 @@ from equal_time import Result, Strategy, compare, fx, reference, table
 from perf_doc import ROOT, update_section
 
 RESULTS = ROOT / "bench" / "results"
+# Scene file, strategies, and the reference's strategy: one unbiased for any marking and not
+# among the learned ones where it can be helped, so a heavy tail they share with it (light
+# their learned part has not found yet) does not flatter them.
 SCENES = {
     "inner_room": ("scenes/inner_room/inner_room.fenestra.json",
-                   ["uniform", "portal", "adaptive", "portal+adaptive"]),
+                   ["uniform", "portal", "adaptive", "portal+adaptive"], "portal"),
     "house": ("scenes/house/house_tagged.fenestra.json",
-              ["uniform", "adaptive", "portal+adaptive"]),
-    "house_snow": ("scenes/house/house_snow.fenestra.json", ["uniform", "adaptive"]),
+              ["uniform", "adaptive", "portal+adaptive"], "adaptive"),
+    "house_snow": ("scenes/house/house_snow.fenestra.json", ["uniform", "adaptive"], "adaptive"),
 }
 
 
@@ -64,15 +67,13 @@ def main() -> None:
     p.add_argument("--seconds", type=float, default=60.0)
     p.add_argument("--step", type=float, default=5.0)
     p.add_argument("--reference-seconds", type=float, default=600.0)
-    p.add_argument("--reference-emission", default="adaptive")
     p.add_argument("--scenes", nargs="*", default=list(SCENES))
     args = p.parse_args()
     for name in args.scenes:
-        file, strategies = SCENES[name]
+        file, strategies, ref_emission = SCENES[name]
         path = str(ROOT / file)
-        ref_strategy = Strategy(args.reference_emission, path, args.reference_emission)
-        ref = reference(ref_strategy, args.reference_seconds,
-                        RESULTS / f"{name}_{args.reference_emission.replace('+', '_')}_"
+        ref = reference(Strategy(ref_emission, path, ref_emission), args.reference_seconds,
+                        RESULTS / f"{name}_{ref_emission.replace('+', '_')}_"
                         f"{args.reference_seconds:g}s_halves.npy", camera_only=True)
         runs = compare([Strategy(e, path, e) for e in strategies], ref, args.seconds, args.step,
                        camera_only=True)
@@ -87,7 +88,7 @@ def main() -> None:
             "seeds, with the reference's own variance (from its two halves) removed. The time",
             "to learn is when the useful fraction per pass first reaches 90% of its final value.",
             "",
-            table(runs, ref, f"{args.reference_emission}, {args.reference_seconds:g} s", learn,
+            table(runs, ref, f"{ref_emission}, {args.reference_seconds:g} s", learn,
                   "time to learn"),
             "",
             f"![RMS over time]({png})",
