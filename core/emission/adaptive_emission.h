@@ -29,6 +29,7 @@ class AdaptiveEmission : public EmissionStrategy {
     void feedback(const EmittedRay& ray, double sum_a2) override {
         learned_.record(ray.cell, sum_a2);
     }
+    bool learns() const override { return true; }
     void end_pass() override { learned_.update(); }
     std::vector<std::pair<std::string, double>> state() const override;
 

@@ -23,6 +23,8 @@ class EmissionStrategy {
     // Σ_P A_P² of one ray over pixels and sensors, A_P its contribution under the source's
     // own density. Called concurrently from the tracing threads.
     virtual void feedback(const EmittedRay& /*ray*/, double /*sum_a2*/) {}
+    // Whether feedback is used at all, so the session can skip weighing it.
+    virtual bool learns() const { return false; }
     // Between passes, with no tracing under way: rebuild whatever was learned.
     virtual void end_pass() {}
     virtual std::vector<std::string> warnings() const { return {}; }

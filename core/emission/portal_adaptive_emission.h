@@ -31,6 +31,7 @@ class PortalAdaptiveEmission : public EmissionStrategy {
     EmittedRay sample(Rng& rng) const override;
     double density(const EmittedRay& ray) const override;
     void feedback(const EmittedRay& ray, double sum_a2) override;
+    bool learns() const override { return true; }
     void end_pass() override;
     std::vector<std::string> warnings() const override;
     std::vector<std::pair<std::string, double>> state() const override;

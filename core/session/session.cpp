@@ -200,10 +200,12 @@ bool Session::run_pass(const std::function<bool()>& stop) {
     rays_ += n;
     ++passes_;
     useful_per_pass_.push_back(n ? static_cast<double>(useful) / n : 0.0);
-    std::vector<double> luminance(receivers_.pixel_count()), illuminance(sensor_count());
-    for (std::size_t p = 0; p < luminance.size(); ++p) luminance[p] = pixel_mean(p).luminance();
-    for (std::size_t s = 0; s < illuminance.size(); ++s) illuminance[s] = sensor_mean(s);
-    feedback_weights_ = FeedbackWeights::relative(luminance, illuminance);
+    if (strategy_->learns()) {  // a pass over the whole film, only where it is used
+        std::vector<double> luminance(receivers_.pixel_count()), illuminance(sensor_count());
+        for (std::size_t p = 0; p < luminance.size(); ++p) luminance[p] = pixel_mean(p).luminance();
+        for (std::size_t s = 0; s < illuminance.size(); ++s) illuminance[s] = sensor_mean(s);
+        feedback_weights_ = FeedbackWeights::relative(luminance, illuminance);
+    }
     strategy_->end_pass();
     return true;
 }
