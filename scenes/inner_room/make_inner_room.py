@@ -66,7 +66,9 @@ outer face (y = 5.2, coplanar with the north wall's outer face) one sees only th
 ground: the inner room's walls end at y = 4.2, behind that plane, and the roof and wall tops are
 behind the north wall's solid. So the ground and the outer reveal are the only exterior
 surfaces that can see a portal; tests/python/test_portal.py checks this by casting rays out of
-both apertures.
+both apertures. `build(exterior_reflectance=0, ground=0)` leaves the black ground out: it
+changes no light, but the uniform disk then covers only the building, so the uniform
+reference in the tests needs some 6 times fewer rays for the same error.
 
 Test-only variant (`build(gap=WIDE_GAP, ground=SMALL_GROUND)`, not written to a file): the leaf
 raised to leave a 2 m gap and the ground cut to 12 x 12 m. With the 2 cm gap, the light that
@@ -174,7 +176,8 @@ def build(gap_tags: bool = False, exterior_reflectance: float | None = None, gap
     outer half of the window reveal (outside the pane) fx.Diffuse(rho): with rho = 0 no
     exterior surface that can see a portal reflects light (see the module docstring).
     gap and ground (the slot's height under the leaf, the ground square's side) make the
-    test-only variant of the module docstring; the committed files use the defaults."""
+    test-only variant of the module docstring; the committed files use the defaults.
+    ground=0 leaves the ground out, which only a black one (exterior_reflectance=0) allows."""
     scene = fx.Scene()
     zlo, zhi = Z_WALL
     ox0, oy0, ox1, oy1 = OUTER
@@ -224,14 +227,19 @@ def build(gap_tags: bool = False, exterior_reflectance: float | None = None, gap
                        name=f"ceiling_{name}")
     # The threshold of the shared wall's door is the wall's own slab below it (door_frame).
 
-    # Ground at floor level, with a hole exactly under the walls' outer footprint.
-    gx0 = 0.5 * (ox0 - T + ix1 + T) - ground / 2
-    gy0 = 0.5 * (oy0 - T + oy1 + T) - ground / 2
-    footprint = [(ox0 - T - gx0, oy0 - T - gy0, ox1 + T - gx0, oy1 + T - gy0),
-                 (ix0 - gx0, iy0 - T - gy0, ix1 + T - gx0, iy1 + T - gy0)]
-    scene.add_mesh(*rectangle((gx0, gy0, 0.0), (ground, 0, 0), (0, ground, 0), holes=footprint),
-                   material=fx.Diffuse(GROUND_RHO if exterior_reflectance is None
-                                       else exterior_reflectance), name="ground")
+    # Ground at floor level, with a hole exactly under the walls' outer footprint. ground=0
+    # leaves it out, which only a black ground allows: it would reflect nothing, and the lower
+    # hemisphere is black.
+    if ground > 0.0:
+        gx0 = 0.5 * (ox0 - T + ix1 + T) - ground / 2
+        gy0 = 0.5 * (oy0 - T + oy1 + T) - ground / 2
+        footprint = [(ox0 - T - gx0, oy0 - T - gy0, ox1 + T - gx0, oy1 + T - gy0),
+                     (ix0 - gx0, iy0 - T - gy0, ix1 + T - gx0, iy1 + T - gy0)]
+        rho = GROUND_RHO if exterior_reflectance is None else exterior_reflectance
+        scene.add_mesh(*rectangle((gx0, gy0, 0.0), (ground, 0, 0), (0, ground, 0),
+                                  holes=footprint), material=fx.Diffuse(rho), name="ground")
+    elif exterior_reflectance != 0.0:
+        raise ValueError("ground=0 (no ground) needs exterior_reflectance=0 (a black ground)")
 
     scene.sky = fx.Sky.cie(12, SUN_ELEVATION, SUN_AZIMUTH, horizontal_illuminance=SKY_HORIZONTAL)
     scene.sun = fx.Sun(SUN_ELEVATION, SUN_AZIMUTH, SUN_NORMAL)

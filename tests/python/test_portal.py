@@ -4,7 +4,8 @@
   `inner_room` (window + doorway tagged) built with a black exterior
   (`build(exterior_reflectance=0.0)`: black ground and black window reveals outside the pane;
   the generators' docstrings argue, and `test_only_black_surfaces_see_the_portals_from_outside`
-  checks, that no other exterior surface can see a portal). With a lit exterior, defensive
+  checks, that no other exterior surface can see a portal; the inner room's runs leave the
+  black ground out altogether). With a lit exterior, defensive
   alpha = 0 misses the light that reaches a portal after a bounce outside, by construction.
 - The article's wrong marking (`inner_room_gap`, committed scene): alpha = 0 reads far too
   dark (0.18 of the right answer at the inner sensors, 0.11 for the region; the article saw
@@ -22,10 +23,11 @@ and `test_region_error_estimate_matches_spread_over_passes` checks it where the 
 well resolved. All runs use fixed seeds and 2 threads, so results are reproducible.
 
 What CI time cannot resolve (measured, 2 cores):
-- uniform in the inner room: its light passes a 2 cm gap. 8.4 M uniform rays leave the inner
-  sensors at 70-75% errors and put a single ray in the region. About 10% at the inner sensors
-  would need some 50 times more, minutes on 2 cores, more than this whole file's budget. So
-  uniform is compared at the two outer-room sensors only.
+- uniform in the inner room: its light passes a 2 cm gap. On the committed scene (a 30 m
+  ground inside the uniform disk) 8.4 M uniform rays leave the inner sensors at 70-75% errors.
+  The black-exterior runs leave the ground out (a black ground reflects nothing), so the disk
+  covers only the building: 100 M uniform rays, about 20 s, bring the inner sensors to ~10% and
+  the region to ~20%. On the committed scene, uniform is compared at the outer sensors only.
 - portal in the inner room: 12.6 M rays leave the region mean at 12-13% and the inner sensors
   at 5-8%, and that is what the inner-room comparisons below can say.
 - adaptive in the inner room has much heavier tails (measured on the geometry before the
@@ -89,8 +91,8 @@ OUTER = [i for i in range(len(IR.INNER_SENSORS) + len(IR.OUTER_SENSORS)) if i no
 def scene(key: str) -> fx.Scene:
     if key == "tw_black":
         return TW.build(exterior_reflectance=0.0)
-    if key == "ir_black":
-        return IR.build(exterior_reflectance=0.0)
+    if key == "ir_black":  # without the (black) ground: make_inner_room.build()
+        return IR.build(exterior_reflectance=0.0, ground=0.0)
     if key == "ir":
         return fx.load_scene(str(SCENES / "inner_room" / "inner_room.fenestra.json"))
     if key == "ir_gap":
@@ -149,7 +151,7 @@ RUNS = {
     "ir_black portal0": ("ir_black", "portal", 0.0, 192, 21),
     "ir_black portal01": ("ir_black", "portal", 0.1, 192, 22),
     "ir_black adaptive": ("ir_black", "adaptive", None, 384, 23),
-    "ir_black uniform": ("ir_black", "uniform", None, 128, 24),
+    "ir_black uniform": ("ir_black", "uniform", None, 1536, 24),
     "ir portal01": ("ir", "portal", 0.1, 192, 31),
     "ir adaptive": ("ir", "adaptive", None, 384, 32),
     "ir uniform": ("ir", "uniform", None, 128, 33),
@@ -248,6 +250,14 @@ def test_black_exterior_changes_only_the_exterior(gen):
         s.vertices[s.triangles[:, 1]] - s.vertices[s.triangles[:, 0]],
         s.vertices[s.triangles[:, 2]] - s.vertices[s.triangles[:, 0]]), axis=1).sum()
     np.testing.assert_allclose(area(black), area(base), rtol=1e-12)
+    if gen is IR:  # the runs' variant: the same without its black ground
+        bare = by_name(IR.build(exterior_reflectance=0.0, ground=0.0))
+        assert sorted(bare) == sorted(n for n in k if n != "ground")
+        for n in bare:
+            assert repr(bare[n][0]) == repr(k[n][0])
+            np.testing.assert_array_equal(bare[n][2][bare[n][1]], k[n][2][k[n][1]])
+        with pytest.raises(ValueError, match="black ground"):
+            IR.build(ground=0.0)
 
 
 def _look_out(sc, axis, plane, facing, a_range, z_range, n=3000, seed=1):
@@ -362,12 +372,15 @@ def test_inner_room_black_exterior_estimators_agree_pairwise(a, b):
 
 
 @pytest.mark.parametrize("other", ["portal0", "portal01", "adaptive"])
-def test_inner_room_black_exterior_uniform_agrees_at_outer_sensors(other):
-    """Uniform against the others at the two outer-room sensors only (8.4 M uniform rays: about
-    1% there). Its inner sensors would need 200-600 M rays for ~10% (module docstring)."""
+def test_inner_room_black_exterior_agrees_with_uniform(other):
+    """Portal (alpha = 0 and 0.1) and adaptive against uniform on the region mean and all 8
+    sensors. 100 M uniform rays (the scene without its black ground, so that the uniform disk
+    covers only the building) bring the inner sensors to about 10% and the region to about 18%:
+    the 4-sigma bands then exclude a reading off by half, such as the gap-only alpha = 0's."""
     u, r = run("ir_black uniform"), run(f"ir_black {other}")
-    assert (u.rel(OUTER) < 0.02).all()
-    assert_agree(u, r, OUTER, region=False)
+    assert_resolved(u, 0.25, 0.13)
+    assert (u.rel(OUTER) < 0.01).all()
+    assert_agree(u, r, range(len(u.E)))
 
 
 # ---------------------------------------------------------------------------------------------
