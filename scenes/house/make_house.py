@@ -81,6 +81,8 @@ import numpy as np  # noqa: E402
 
 import fenestra as fx  # noqa: E402
 from fenestra.geometry import box, merge, raycast, rectangle, slab  # noqa: E402
+from _daylight import (clear_sky_and_sun, mesh_names, pane_grid, print_patch,  # noqa: E402
+                       receivers, sunbeam)
 
 # --- dimensions -------------------------------------------------------------------------------
 FOOT = (0.0, 0.0, 10.0, 8.0)          # outer footprint x0, y0, x1, y1
@@ -278,12 +280,8 @@ def build(ground_reflectance=GROUND_RHO, tagged=False, closed=False) -> fx.Scene
     scene.add_mesh(*rectangle((gx0, gy0, 0.0), (GROUND, 0, 0), (0, GROUND, 0), holes=[hole]),
                    material=fx.Diffuse(ground_reflectance), name="ground")
 
-    scene.sky = fx.Sky.cie(12, SUN_ELEVATION, SUN_AZIMUTH, horizontal_illuminance=SKY_HORIZONTAL)
-    scene.sun = fx.Sun(SUN_ELEVATION, SUN_AZIMUTH, SUN_NORMAL)
-    scene.camera = fx.Camera(**CAMERA)
-    points = np.array(SENSORS, dtype=np.float64)
-    scene.sensors = fx.Sensors(points, np.tile([0.0, 0.0, 1.0], (len(points), 1)))
-    scene.region = REGION
+    clear_sky_and_sun(scene, SUN_ELEVATION, SUN_AZIMUTH, SKY_HORIZONTAL, SUN_NORMAL)
+    receivers(scene, CAMERA, SENSORS, REGION)
     return scene
 
 
@@ -294,46 +292,24 @@ VARIANTS = {
 }
 
 
-def sun_vector() -> np.ndarray:
-    """From the scene toward the sun (DESIGN.md: azimuth clockwise from north)."""
-    e, a = np.radians(SUN_ELEVATION), np.radians(SUN_AZIMUTH)
-    return np.array([np.cos(e) * np.sin(a), np.cos(e) * np.cos(a), np.sin(e)])
-
-
 def sun_patches(scene: fx.Scene, n: int = 16) -> dict[str, dict[str, np.ndarray]]:
     """Where the sunbeam through each window lands: parallel rays aimed at a grid on the pane
     (glass ignored); window name -> {mesh name -> first-hit points}, for the sunlit windows."""
-    v = sun_vector()
-    names = np.empty(scene.triangle_count, dtype=object)
-    for name, first, count in scene.meshes:
-        names[first:first + count] = name
-    opaque = np.array([not str(nm).startswith("window_") for nm in names])
-    tri_index = np.flatnonzero(opaque)
+    v = np.asarray(scene.sun.direction)
+    opaque = np.array([not str(nm).startswith("window_") for nm in mesh_names(scene)])
     out = {}
     for name, facade, a0, z0, a1, z1 in windows():
-        pv, pt = pane(facade, a0, z0, a1, z1)
-        normal = np.cross(pv[pt[0, 1]] - pv[pt[0, 0]], pv[pt[0, 2]] - pv[pt[0, 0]])
-        if abs(np.dot(normal, v)) < 1e-9:
-            continue
-        s, t = np.meshgrid(np.linspace(0.02, 0.98, n), np.linspace(0.02, 0.98, n))
         _, _, axis, t_out, t_in = _facade_geometry(facade)
+        if np.sign(v[axis]) != np.sign(t_out - t_in):
+            continue  # the sun is behind (or along) this facade
         tm = 0.5 * (t_out + t_in)
-        a = a0 + s.ravel() * (a1 - a0)
-        z = z0 + t.ravel() * (z1 - z0)
-        targets = (np.column_stack([a, np.full(a.size, tm), z]) if axis == 1
-                   else np.column_stack([np.full(a.size, tm), a, z]))
-        outside = np.sign(t_out - t_in)            # +1 if the outside is at larger coordinate
-        if np.sign(v[axis]) != outside:
-            continue                               # the sun is behind this facade
-        origins = targets + 60.0 * v
-        tt, hit = raycast(scene.vertices, scene.triangles[opaque], origins,
-                          np.tile(-v, (len(origins), 1)))
-        through = (hit >= 0) & (tt > 60.0 - 1e-6)  # not shaded before the pane
-        if not through.any():
-            continue
-        points = origins + tt[:, None] * -v
-        hit_names = names[tri_index[hit[through]]]
-        out[name] = {str(m): points[through][hit_names == m] for m in np.unique(hit_names)}
+        corner, along = [a0, tm, z0], [a1 - a0, 0, 0]
+        if axis == 0:
+            corner, along = [tm, a0, z0], [0, a1 - a0, 0]
+        patch, through = sunbeam(scene, pane_grid(corner, along, (0, 0, z1 - z0), n, 0.02),
+                                 opaque)
+        if through.any():
+            out[name] = patch
     return out
 
 
@@ -360,13 +336,11 @@ def region_surfaces(scene: fx.Scene) -> tuple[np.ndarray, np.ndarray, np.ndarray
     px, py = np.meshgrid(np.arange(x0, x1) + 0.5, np.arange(y0, y1) + 0.5)
     dirs = camera_rays(scene.camera, px, py)
     origin = np.asarray(scene.camera.position, dtype=np.float64)
-    names = np.empty(scene.triangle_count, dtype=object)
-    for name, first, count in scene.meshes:
-        names[first:first + count] = name
+    names = mesh_names(scene)
     t, hit = raycast(scene.vertices, scene.triangles, np.tile(origin, (len(dirs), 1)), dirs)
     points = origin + t[:, None] * dirs
     opaque = np.array([not str(n).startswith("window_") for n in names])
-    v = sun_vector()
+    v = np.asarray(scene.sun.direction)
     _, blocker = raycast(scene.vertices, scene.triangles[opaque], points + 1e-6 * v,
                          np.tile(v, (len(points), 1)))
     return np.where(hit >= 0, names[hit], None), points, blocker < 0
@@ -384,12 +358,7 @@ def main(argv: list[str]) -> int:
     print(f"sun (elevation {SUN_ELEVATION} deg, azimuth {SUN_AZIMUTH} deg): where the beam "
           "through each sunlit window lands")
     for window, hits in sun_patches(build()).items():
-        total = sum(len(p) for p in hits.values())
-        for mesh, p in sorted(hits.items(), key=lambda kv: -len(kv[1])):
-            lo, hi = p.min(axis=0), p.max(axis=0)
-            print(f"  {window:17s} {mesh:16s} {100 * len(p) / total:5.1f}%  "
-                  f"x {lo[0]:.2f}..{hi[0]:.2f}  y {lo[1]:.2f}..{hi[1]:.2f}  "
-                  f"z {lo[2]:.2f}..{hi[2]:.2f}")
+        print_patch(hits, prefix=f"{window:17s} ")
     seen, points, sunlit = region_surfaces(build())
     lo, hi = points.min(axis=0), points.max(axis=0)
     print(f"region {REGION}: sees {sorted(set(seen))}, x {lo[0]:.2f}..{hi[0]:.2f}  "

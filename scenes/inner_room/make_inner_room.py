@@ -107,7 +107,8 @@ import _paths  # noqa: E402,F401
 import numpy as np  # noqa: E402
 
 import fenestra as fx  # noqa: E402
-from fenestra.geometry import box, merge, raycast, rectangle, slab, weld  # noqa: E402
+from fenestra.geometry import box, merge, rectangle, slab, weld  # noqa: E402
+from _daylight import clear_sky_and_sun, pane_grid, print_patch, receivers, sunbeam  # noqa: E402
 
 T = 0.2                              # wall thickness
 H = 3.0                              # interior height, both rooms
@@ -241,12 +242,8 @@ def build(gap_tags: bool = False, exterior_reflectance: float | None = None, gap
     elif exterior_reflectance != 0.0:
         raise ValueError("ground=0 (no ground) needs exterior_reflectance=0 (a black ground)")
 
-    scene.sky = fx.Sky.cie(12, SUN_ELEVATION, SUN_AZIMUTH, horizontal_illuminance=SKY_HORIZONTAL)
-    scene.sun = fx.Sun(SUN_ELEVATION, SUN_AZIMUTH, SUN_NORMAL)
-    scene.camera = fx.Camera(**CAMERA)
-    points = np.array(INNER_SENSORS + OUTER_SENSORS, dtype=np.float64)
-    scene.sensors = fx.Sensors(points, np.tile([0.0, 0.0, 1.0], (len(points), 1)))
-    scene.region = REGION
+    clear_sky_and_sun(scene, SUN_ELEVATION, SUN_AZIMUTH, SKY_HORIZONTAL, SUN_NORMAL)
+    receivers(scene, CAMERA, INNER_SENSORS + OUTER_SENSORS, REGION)
     return scene
 
 
@@ -254,37 +251,16 @@ def inner_sensor_indices() -> list[int]:
     return list(range(len(INNER_SENSORS)))
 
 
-def sun_vector() -> np.ndarray:
-    """From the scene toward the sun (DESIGN.md: azimuth clockwise from north)."""
-    e, a = np.radians(SUN_ELEVATION), np.radians(SUN_AZIMUTH)
-    return np.array([np.cos(e) * np.sin(a), np.cos(e) * np.cos(a), np.sin(e)])
-
-
 def sun_patch(scene: fx.Scene, n: int = 40) -> dict[str, np.ndarray]:
     """Where the sunbeam through the window lands: trace parallel rays aimed at a grid on the
-    pane (glass ignored) and return the first-hit points per mesh name."""
-    v = sun_vector()
+    pane (glass ignored) and return the first-hit points per mesh name, and under
+    "_blocked_fraction" the share of the pane its reveal shades."""
     wx0, wz0, wx1, wz1 = WINDOW
-    s, t = np.meshgrid(np.linspace(0.01, 0.99, n), np.linspace(0.01, 0.99, n))
-    targets = np.column_stack([wx0 + s.ravel() * (wx1 - wx0), np.full(s.size, WINDOW_PANE_Y),
-                               wz0 + t.ravel() * (wz1 - wz0)])
-    origins = targets + 60.0 * v
-    names = np.empty(scene.triangle_count, dtype=object)
-    for name, first, count in scene.meshes:
-        names[first:first + count] = name
-    opaque = names != "window"
-    tri_index = np.flatnonzero(opaque)
-    tt, hit = raycast(scene.vertices, scene.triangles[opaque], origins,
-                      np.tile(-v, (len(origins), 1)))
-    through = (hit >= 0) & (tt > 60.0)  # not blocked before the pane
-    points = origins + tt[:, None] * -v
-    out: dict[str, np.ndarray] = {}
-    for name in np.unique(names[tri_index[hit[through]]]):
-        sel = through.copy()
-        sel[through] = names[tri_index[hit[through]]] == name
-        out[str(name)] = points[sel]
-    out["_blocked_fraction"] = np.array([1.0 - through.mean()])
-    return out
+    targets = pane_grid((wx0, WINDOW_PANE_Y, wz0), (wx1 - wx0, 0, 0), (0, 0, wz1 - wz0), n)
+    opaque = np.array([m.kind != "glass" for m in scene.materials])[scene.material_ids]
+    patch, through = sunbeam(scene, targets, opaque)
+    patch["_blocked_fraction"] = np.array([1.0 - through.mean()])
+    return patch
 
 
 def main(argv: list[str]) -> int:
@@ -300,11 +276,7 @@ def main(argv: list[str]) -> int:
     print(f"sun patch (elevation {SUN_ELEVATION} deg, azimuth {SUN_AZIMUTH} deg) through the "
           f"window; {100 * patch.pop('_blocked_fraction')[0]:.0f}% of the pane is shaded by "
           "its reveal:")
-    total = sum(len(p) for p in patch.values())
-    for name, p in sorted(patch.items(), key=lambda kv: -len(kv[1])):
-        lo, hi = p.min(axis=0), p.max(axis=0)
-        print(f"  {name:16s} {100 * len(p) / total:5.1f}%  x {lo[0]:.2f}..{hi[0]:.2f}  "
-              f"y {lo[1]:.2f}..{hi[1]:.2f}  z {lo[2]:.2f}..{hi[2]:.2f}")
+    print_patch(patch)
     return 0
 
 

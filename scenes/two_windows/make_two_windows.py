@@ -45,7 +45,8 @@ import _paths  # noqa: E402,F401
 import numpy as np  # noqa: E402
 
 import fenestra as fx  # noqa: E402
-from fenestra.geometry import box, merge, raycast, rectangle, slab  # noqa: E402
+from fenestra.geometry import box, merge, rectangle, slab  # noqa: E402
+from _daylight import clear_sky_and_sun, pane_grid, print_patch, receivers, sunbeam  # noqa: E402
 
 T = 0.1
 H = 2.5
@@ -110,38 +111,17 @@ def build(exterior_reflectance: float | None = None) -> fx.Scene:
                    material=fx.Diffuse(GROUND_RHO if exterior_reflectance is None
                                        else exterior_reflectance), name="ground")
 
-    scene.sky = fx.Sky.cie(12, SUN_ELEVATION, SUN_AZIMUTH, horizontal_illuminance=SKY_HORIZONTAL)
-    scene.sun = fx.Sun(SUN_ELEVATION, SUN_AZIMUTH, SUN_NORMAL)
-    scene.camera = fx.Camera(**CAMERA)
-    points = np.array(SENSORS, dtype=np.float64)
-    scene.sensors = fx.Sensors(points, np.tile([0.0, 0.0, 1.0], (len(points), 1)))
-    scene.region = REGION
+    clear_sky_and_sun(scene, SUN_ELEVATION, SUN_AZIMUTH, SKY_HORIZONTAL, SUN_NORMAL)
+    receivers(scene, CAMERA, SENSORS, REGION)
     return scene
-
-
-def sun_vector() -> np.ndarray:
-    e, a = np.radians(SUN_ELEVATION), np.radians(SUN_AZIMUTH)
-    return np.array([np.cos(e) * np.sin(a), np.cos(e) * np.cos(a), np.sin(e)])
 
 
 def sun_patch(scene: fx.Scene, n: int = 40) -> dict[str, np.ndarray]:
     """First opaque hits of the sunbeam aimed at a grid on the outer pane (glass ignored)."""
-    v = sun_vector()
     wx0, wz0, wx1, wz1 = OUTER_WINDOW
-    s, t = np.meshgrid(np.linspace(0.01, 0.99, n), np.linspace(0.01, 0.99, n))
-    targets = np.column_stack([wx0 + s.ravel() * (wx1 - wx0), np.full(s.size, PANES_Y[0]),
-                               wz0 + t.ravel() * (wz1 - wz0)])
-    origins = targets + 40.0 * v
-    names = np.empty(scene.triangle_count, dtype=object)
-    for name, first, count in scene.meshes:
-        names[first:first + count] = name
-    opaque = np.flatnonzero(~np.isin(names, ["window_outer", "window_inner"]))
-    tt, hit = raycast(scene.vertices, scene.triangles[opaque], origins,
-                      np.tile(-v, (len(origins), 1)))
-    through = (hit >= 0) & (tt > 40.0)
-    points = origins + tt[:, None] * -v
-    hit_names = names[opaque[hit[through]]]
-    return {str(k): points[through][hit_names == k] for k in np.unique(hit_names)}
+    targets = pane_grid((wx0, PANES_Y[0], wz0), (wx1 - wx0, 0, 0), (0, 0, wz1 - wz0), n)
+    opaque = np.array([m.kind != "glass" for m in scene.materials])[scene.material_ids]
+    return sunbeam(scene, targets, opaque, distance=40.0)[0]
 
 
 def main(argv: list[str]) -> int:
@@ -153,12 +133,8 @@ def main(argv: list[str]) -> int:
     print(f"wrote {path}: {scene.triangle_count} triangles, "
           f"{int((scene.portal_tags == 1).sum())} window triangles")
     patch = sun_patch(scene)
-    total = sum(len(p) for p in patch.values())
     print(f"sunbeam aimed at the outer pane (elevation {SUN_ELEVATION}, azimuth {SUN_AZIMUTH}):")
-    for name, p in sorted(patch.items(), key=lambda kv: -len(kv[1])):
-        lo, hi = p.min(axis=0), p.max(axis=0)
-        print(f"  {name:14s} {100 * len(p) / total:5.1f}%  x {lo[0]:.2f}..{hi[0]:.2f}  "
-              f"y {lo[1]:.2f}..{hi[1]:.2f}  z {lo[2]:.2f}..{hi[2]:.2f}")
+    print_patch(patch, width=14)
     return 0
 
 
