@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import fenestra as fx
+from mesh_groups import connected_components
 
 if not fx.core_available():
     pytest.skip(f"fenestra core not built: {fx.core_import_error()}", allow_module_level=True)
@@ -34,25 +35,6 @@ def generated(tmp_path_factory):
     subprocess.run([sys.executable, str(GENERATOR), str(out)], check=True, capture_output=True,
                    timeout=60)
     return {stem: fx.load_scene(str(out / f"{stem}.fenestra.json")) for stem in STEMS}
-
-
-def _components(triangles):
-    """Connected groups of triangles that share vertex indices: a list of vertex-index sets."""
-    parent = {}
-
-    def find(a):
-        while parent.setdefault(a, a) != a:
-            parent[a] = parent[parent[a]]
-            a = parent[a]
-        return a
-
-    for a, b, c in triangles:
-        parent[find(int(b))] = find(int(a))
-        parent[find(int(c))] = find(int(a))
-    groups = {}
-    for v in parent:
-        groups.setdefault(find(v), set()).add(v)
-    return list(groups.values())
 
 
 def _mesh_materials(scene, name):
@@ -117,7 +99,7 @@ def test_tagged_variant_tags_every_pane(generated, house):
     # Every glass triangle is tagged, and nothing else.
     glass = np.array([scene.materials[i].kind == "glass" for i in scene.material_ids])
     np.testing.assert_array_equal(glass, scene.portal_tags == 1)
-    groups = _components(scene.triangles[scene.portal_tags == 1])
+    groups = connected_components(scene.triangles[scene.portal_tags == 1])
     assert len(groups) == len(house.windows()) >= 12
     # Windows on all four facades, on both storeys.
     places = set()

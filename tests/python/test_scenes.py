@@ -11,6 +11,7 @@ import pytest
 
 import fenestra as fx
 from fenestra.geometry import box, rectangle
+from mesh_groups import connected_components
 
 if not fx.core_available():
     pytest.skip(f"fenestra core not built: {fx.core_import_error()}", allow_module_level=True)
@@ -43,22 +44,6 @@ def generated(tmp_path_factory):
 @pytest.fixture(scope="module")
 def inner():
     return _module("inner_room")
-
-
-def _components(triangles):
-    """Connected groups of triangles that share vertex indices (union-find over vertices)."""
-    parent = {}
-
-    def find(a):
-        while parent.setdefault(a, a) != a:
-            parent[a] = parent[parent[a]]
-            a = parent[a]
-        return a
-
-    for a, b, c in triangles:
-        parent[find(b)] = find(a)
-        parent[find(c)] = find(a)
-    return len({find(int(t[0])) for t in triangles})
 
 
 def _tagged(scene, tag):
@@ -98,7 +83,7 @@ def test_inner_room_tags_window_and_doorway(generated, inner):
     np.testing.assert_allclose(pts.max(axis=0), [wx1, inner.WINDOW_PANE_Y, wz1], atol=1e-5)
     # The open doorway's frame: one connected group whose hull is the doorway's box.
     tris, pts = _tagged(scene, 3)
-    assert _components(tris) == 1
+    assert len(connected_components(tris)) == 1
     dx0, dz0, dx1, dz1 = inner.DOORWAY  # in the north wall y 5..5.2
     y = inner.OUTER[3]
     np.testing.assert_allclose(pts.min(axis=0), [dx0, y, dz0], atol=1e-5)
@@ -109,7 +94,7 @@ def test_inner_room_gap_tags_only_the_gap(generated, inner):
     scene = fx.load_scene(str(generated["inner_room_gap"]))
     assert set(np.unique(scene.portal_tags)) == {0, 3}
     tris, pts = _tagged(scene, 3)
-    assert _components(tris) == 1
+    assert len(connected_components(tris)) == 1
     # Exactly the slot's eight corners, so the convex hull is the slot.
     y0, z0, y1, _ = inner.DOOR
     lx0, lx1 = inner.LEAF_X
@@ -128,7 +113,7 @@ def test_two_windows_tags_both_panes(generated):
     kinds = [scene.materials[i].kind for i in scene.material_ids[scene.portal_tags == 1]]
     assert set(kinds) == {"glass"}
     tris, pts = _tagged(scene, 1)
-    assert _components(tris) == 2  # two separate panes, one behind the other
+    assert len(connected_components(tris)) == 2  # two separate panes, one behind the other
     assert len(np.unique(np.round(pts[:, 1], 4))) == 2
 
 

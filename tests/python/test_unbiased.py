@@ -85,6 +85,20 @@ def image_mean(run):
     return L.mean(), np.sqrt((dL ** 2).sum()) / L.size
 
 
+def assert_agree(a, b):
+    """Image means and every sensor within 4 combined sigma, every pixel within 4.5 (many
+    pixels); returns the pixel z-scores where either run has an error."""
+    (ma, sa), (mb, sb) = image_mean(a), image_mean(b)
+    assert abs(ma - mb) < 4 * np.hypot(sa, sb), (ma, mb, sa, sb)
+    z_e = (a["E"] - b["E"]) / np.hypot(a["dE"], b["dE"])
+    assert (np.abs(z_e) < 4).all(), z_e
+    s = np.hypot(a["dL"].astype(float), b["dL"].astype(float))
+    mask = s > 0
+    z = (a["L"][mask].astype(float) - b["L"][mask]) / s[mask]
+    assert np.abs(z).max() < 4.5, np.abs(z).max()
+    return z
+
+
 def test_scene_is_what_it_claims(runs):
     """Sanity: glass, sun and sky all matter, the room is lit, errors are a few percent."""
     r = runs[1]
@@ -103,17 +117,8 @@ def test_two_seeds_agree_within_4_sigma(runs):
     """Seeds 1 and 2: image mean and each sensor agree within 4 combined sigma, and the
     per-pixel z-scores look standard normal (none beyond 4.5, mean z^2 near 1)."""
     a, b = runs[1], runs[2]
-    (ma, sa), (mb, sb) = image_mean(a), image_mean(b)
-    assert abs(ma - mb) < 4 * np.hypot(sa, sb), (ma, mb, sa, sb)
-
-    z_e = (a["E"] - b["E"]) / np.hypot(a["dE"], b["dE"])
-    assert (np.abs(z_e) < 4).all(), z_e
-
-    s = np.hypot(a["dL"].astype(float), b["dL"].astype(float))
-    mask = s > 0
-    z = (a["L"][mask].astype(float) - b["L"][mask]) / s[mask]
-    assert mask.sum() > 150
-    assert np.abs(z).max() < 4.5, np.abs(z).max()
+    z = assert_agree(a, b)
+    assert z.size > 150
     # mean z^2 over ~190 pixels: chi2 with ~190 dof / 190 is 1 +- 0.1 (less if correlated).
     assert 0.6 < np.mean(z ** 2) < 1.5, np.mean(z ** 2)
     # And the two seeds really are different random streams.
@@ -178,11 +183,4 @@ def test_thread_counts_agree_within_4_sigma(runs):
     mean, every sensor, and the pixels agree within 4 combined sigma."""
     one, two = render(1, threads=1), runs[1]
     assert one["stats"]["threads"] == 1
-    (m1, s1), (m2, s2) = image_mean(one), image_mean(two)
-    assert abs(m1 - m2) < 4 * np.hypot(s1, s2), (m1, m2, s1, s2)
-    z_e = (one["E"] - two["E"]) / np.hypot(one["dE"], two["dE"])
-    assert (np.abs(z_e) < 4).all(), z_e
-    s = np.hypot(one["dL"].astype(float), two["dL"].astype(float))
-    mask = s > 0
-    z = (one["L"][mask].astype(float) - two["L"][mask]) / s[mask]
-    assert np.abs(z).max() < 4.5, np.abs(z).max()
+    assert_agree(one, two)
