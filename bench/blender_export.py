@@ -3,8 +3,9 @@
 
     blender -b --factory-startup --python bench/blender_export.py
 
-It builds a 1 M-triangle grid plus 10 instances of a 10 k-triangle grid, times
-fenestra.export.export_depsgraph (best of 3), and writes docs/PERFORMANCE.md.
+It builds the scene of the export test (tests/blender/large_scene.py: a 1 M-triangle grid
+plus 10 instances of a 10 k-triangle grid), times fenestra.export.export_depsgraph (best of 3),
+and writes docs/PERFORMANCE.md.
 """
 import pathlib
 import sys
@@ -13,18 +14,13 @@ import time
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "python_addon"))
 sys.path.insert(0, str(ROOT / "bench"))
+sys.path.insert(0, str(ROOT / "tests" / "blender"))
 
 import addon_utils  # noqa: E402
 import bpy  # noqa: E402
 
+import large_scene  # noqa: E402
 from perf_doc import update_section  # noqa: E402
-
-
-def grid(name: str, subdivisions_x: int, subdivisions_y: int) -> bpy.types.Object:
-    bpy.ops.mesh.primitive_grid_add(x_subdivisions=subdivisions_x, y_subdivisions=subdivisions_y, size=5)
-    obj = bpy.context.active_object
-    obj.name = name
-    return obj
 
 
 def main() -> None:
@@ -33,15 +29,7 @@ def main() -> None:
     from fenestra.export import export_depsgraph
     bpy.ops.wm.read_homefile(use_empty=True)
     scene = bpy.context.scene
-    grid("big", 501, 1001)  # 500 x 1000 quads
-    small = grid("small", 51, 101).data
-    for k in range(10):
-        obj = bpy.data.objects.new(f"small{k}", small)
-        obj.location = (0.0, 0.0, 1.0 + k)
-        scene.collection.objects.link(obj)
-    cam = bpy.data.objects.new("cam", bpy.data.cameras.new("cam"))
-    scene.collection.objects.link(cam)
-    scene.camera = cam
+    large_scene.build(scene)
     depsgraph = bpy.context.evaluated_depsgraph_get()
     times = []
     for _ in range(3):
