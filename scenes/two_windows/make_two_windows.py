@@ -29,6 +29,12 @@ wall's solid between them and the pane. The inner pane is seen only from the por
 has already crossed the outer pane. tests/python/test_portal.py checks this by casting rays
 out of the outer pane.
 
+Wrong marking (`build(outer_tagged=False)`, not written to a file): only the inner pane is
+tagged. Portal rays then aim at the inner pane alone, so light that reaches it after bouncing
+in the porch is emitted only by the defensive uniform rays, which enter the large outer pane
+often enough to resolve it in seconds: the 2 cm gap of the inner room's wrong marking, made
+measurable.
+
 The camera (64 x 48) stands in the room's north-east corner and looks down at the sunlit floor;
 `scene.region` is a rectangle inside the sun patch; 6 sensors lie on the floor (z = 0.01).
 
@@ -67,10 +73,13 @@ REGION = (22, 26, 40, 38)
 SENSORS = [(x, y, 0.01) for y in (0.75, 1.5, 2.25) for x in (1.0, 2.0)]
 
 
-def build(exterior_reflectance: float | None = None) -> fx.Scene:
+def build(exterior_reflectance: float | None = None, outer_tagged: bool = True) -> fx.Scene:
     """The scene. exterior_reflectance=None is the committed scene; a number rho gives the
     ground and the outer half of the outer window's reveal fx.Diffuse(rho) (see the module
-    docstring: with rho = 0 no exterior surface that can see a portal reflects light)."""
+    docstring: with rho = 0 no exterior surface that can see a portal reflects light).
+    outer_tagged=False tags the inner pane only: a wrong marking, which misses the light that
+    bounces in the porch before the inner pane (the test-only variant of the module
+    docstring)."""
     scene = fx.Scene()
     zlo, zhi = Z_WALL
     x0, y0, x1, y1 = ROOM
@@ -97,8 +106,9 @@ def build(exterior_reflectance: float | None = None) -> fx.Scene:
     for name, (wx0, wz0, wx1, wz1), y in (("window_outer", OUTER_WINDOW, PANES_Y[0]),
                                           ("window_inner", INNER_WINDOW, PANES_Y[1])):
         v, t = rectangle((wx0, y, wz0), (wx1 - wx0, 0, 0), (0, 0, wz1 - wz0))
+        tag = 0 if name == "window_outer" and not outer_tagged else 1
         scene.add_mesh(v, t, material=fx.Glass(1.52, 0.96),
-                       portal=np.ones(len(t), dtype=np.int32), name=name)
+                       portal=np.full(len(t), tag, dtype=np.int32), name=name)
     for name, (fy0, fy1) in (("room", (y0, y1)), ("porch", (py0, py1))):
         scene.add_mesh(*box((x0, fy0, -0.2), (x1, fy1, 0.0)), material=fx.Diffuse(FLOOR),
                        name=f"floor_{name}")

@@ -5,12 +5,15 @@
   (`build(exterior_reflectance=0.0)`: black ground and black window reveals outside the pane;
   the generators' docstrings argue, and `test_only_black_surfaces_see_the_portals_from_outside`
   checks, that no other exterior surface can see a portal; the inner room's runs leave the
-  black ground out altogether). With a lit exterior, defensive
-  alpha = 0 misses the light that reaches a portal after a bounce outside, by construction.
+  black ground out altogether). With a lit exterior, defensive alpha = 0 misses the light that
+  reaches a portal after a bounce outside, by construction. On the inner room the comparison
+  with uniform has power on the wide-gap variant of make_inner_room.py, where uniform resolves
+  the inner room; with the 2 cm gap it can only catch gross errors.
 - The article's wrong marking (`inner_room_gap`, committed scene): alpha = 0 reads far too
   dark (0.18 of the right answer at the inner sensors, 0.11 for the region; the article saw
   1/5.7 = 0.175). alpha = 0.1 recovers the light: at the outer-room sensors of the committed
-  scene, and everywhere on the test-only wide-gap variant of make_inner_room.py (see below).
+  scene, everywhere on the wide-gap variant (see below), and on `two_windows` marked wrongly
+  (inner pane only), where the missed light, bounced in the porch, is resolved in seconds.
 - A portal render of a scene without portal faces warns and is the uniform render, bit for bit.
 - On the committed inner room (ground 0.2), portal with alpha = 0.1 agrees with adaptive.
 
@@ -91,12 +94,16 @@ OUTER = [i for i in range(len(IR.INNER_SENSORS) + len(IR.OUTER_SENSORS)) if i no
 def scene(key: str) -> fx.Scene:
     if key == "tw_black":
         return TW.build(exterior_reflectance=0.0)
+    if key == "tw_black_inner":  # only the inner pane tagged: a wrong marking
+        return TW.build(exterior_reflectance=0.0, outer_tagged=False)
     if key == "ir_black":  # without the (black) ground: make_inner_room.build()
         return IR.build(exterior_reflectance=0.0, ground=0.0)
     if key == "ir":
         return fx.load_scene(str(SCENES / "inner_room" / "inner_room.fenestra.json"))
     if key == "ir_gap":
         return fx.load_scene(str(SCENES / "inner_room" / "inner_room_gap.fenestra.json"))
+    if key == "irwb":  # the wide-gap variant, black exterior, no ground
+        return IR.build(exterior_reflectance=0.0, ground=0.0, gap=IR.WIDE_GAP)
     if key in ("irw", "irw_gap"):  # the test-only wide-gap variant (make_inner_room.py)
         return IR.build(gap_tags=key == "irw_gap", gap=IR.WIDE_GAP, ground=IR.SMALL_GROUND)
     raise KeyError(key)
@@ -148,10 +155,15 @@ RUNS = {
     "tw_black uniform": ("tw_black", "uniform", None, 256, 11),
     "tw_black portal0": ("tw_black", "portal", 0.0, 64, 12),
     "tw_black portal01": ("tw_black", "portal", 0.1, 64, 13),
+    "tw_black_inner portal0": ("tw_black_inner", "portal", 0.0, 64, 14),
+    "tw_black_inner portal01": ("tw_black_inner", "portal", 0.1, 64, 15),
     "ir_black portal0": ("ir_black", "portal", 0.0, 192, 21),
     "ir_black portal01": ("ir_black", "portal", 0.1, 192, 22),
     "ir_black adaptive": ("ir_black", "adaptive", None, 384, 23),
     "ir_black uniform": ("ir_black", "uniform", None, 1536, 24),
+    "irwb uniform": ("irwb", "uniform", None, 512, 25),
+    "irwb portal0": ("irwb", "portal", 0.0, 64, 26),
+    "irwb portal01": ("irwb", "portal", 0.1, 64, 27),
     "ir portal01": ("ir", "portal", 0.1, 192, 31),
     "ir adaptive": ("ir", "adaptive", None, 384, 32),
     "ir uniform": ("ir", "uniform", None, 128, 33),
@@ -335,10 +347,18 @@ def test_two_windows_black_exterior_portal_agrees_with_uniform(alpha):
     assert_agree(p, u, range(6))
 
 
-@pytest.mark.parametrize("name", ["tw_black uniform", "tw_black portal0", "tw_black portal01"])
+@pytest.mark.parametrize("name", ["tw_black uniform", "tw_black portal0", "tw_black portal01",
+                                  "irwb uniform", "irwb portal0", "irwb portal01",
+                                  "ir_black portal0", "ir_black portal01", "ir portal01",
+                                  "irw uniform", "irw portal01", "irw_gap portal01"])
 def test_region_error_estimate_matches_spread_over_passes(name):
     """The per-pixel formula sqrt(sum sigma_p^2) / n for the region mean against the spread of
-    the per-pass region means, inside the chi2_63 band (every run here has 64 passes or more)."""
+    the per-pass region means, inside the chi2_63 band (every run here has 64 passes or more).
+    The formula ignores the correlation between pixels that one ray lights together (a path
+    through the gap lands on several region pixels); the spread over passes does not, so this
+    checks that the comparisons' region sigma is not too small. All runs are shared with the
+    tests below; the heavy-tailed inner-room uniform and adaptive runs are left out (their
+    per-pass means are dominated by a few rays, so their spread is no estimate)."""
     r = run(name)
     ratio = r.region_sigma_batch / r.region_sigma
     print(name, "batch / formula:", ratio)
@@ -363,7 +383,7 @@ ADAPTIVE_INNER_SENSORS_UNRESOLVED = pytest.mark.xfail(strict=True, reason=(
     pytest.param("portal01", "adaptive", marks=ADAPTIVE_INNER_SENSORS_UNRESOLVED)])
 def test_inner_room_black_exterior_estimators_agree_pairwise(a, b):
     """Portal alpha = 0, portal alpha = 0.1 and adaptive agree on the region mean and all 8
-    sensors. 12.6 M portal rays: region error about 20%, inner sensors 3-5%; 25 M adaptive
+    sensors. 12.6 M portal rays: region error 12-13%, inner sensors 5-8%; 25 M adaptive
     rays."""
     ra, rb = run(f"ir_black {a}"), run(f"ir_black {b}")
     for r in (ra, rb):
@@ -375,12 +395,30 @@ def test_inner_room_black_exterior_estimators_agree_pairwise(a, b):
 def test_inner_room_black_exterior_agrees_with_uniform(other):
     """Portal (alpha = 0 and 0.1) and adaptive against uniform on the region mean and all 8
     sensors. 100 M uniform rays (the scene without its black ground, so that the uniform disk
-    covers only the building) bring the inner sensors to about 10% and the region to about 18%:
-    the 4-sigma bands then exclude a reading off by half, such as the gap-only alpha = 0's."""
+    covers only the building) bring the inner sensors to about 10% and the region to about 20%:
+    the 4-sigma bands at the inner sensors (about +-50%) exclude a reading as far off as the
+    gap-only alpha = 0's (0.18 of the truth); the region's (about +-95%) say little. The test
+    with power is the wide-gap one below."""
     u, r = run("ir_black uniform"), run(f"ir_black {other}")
     assert_resolved(u, 0.25, 0.13)
     assert (u.rel(OUTER) < 0.01).all()
     assert_agree(u, r, range(len(u.E)))
+
+
+def test_inner_room_wide_gap_black_exterior_portal_agrees_with_uniform_with_power():
+    """The comparison above on the wide-gap variant (black exterior, no ground, 2 m gap under
+    the raised leaf), where uniform resolves the inner room in seconds: portal with alpha = 0
+    and 0.1 agrees with uniform on the region mean and all 8 sensors, and the 4-sigma bands are
+    narrow enough to catch a bias of 15% on the region and 5% at any sensor (34 M uniform rays:
+    region ~3%, inner sensors ~1%; 4 M portal rays: ~2% and ~0.6%)."""
+    u = run("irwb uniform")
+    assert_resolved(u, 0.035, 0.012)
+    for alpha in ("portal0", "portal01"):
+        p = run(f"irwb {alpha}")
+        assert_resolved(p, 0.025, 0.009)
+        assert K * np.hypot(u.region_sigma, p.region_sigma) < 0.15 * u.region
+        assert (K * np.hypot(u.dE, p.dE) < 0.05 * u.E).all(), (u.dE, p.dE, u.E)
+        assert_agree(u, p, range(len(u.E)))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -431,7 +469,8 @@ def test_wrong_marking_alpha01_agrees_at_outer_sensors():
     resolves the light that alpha = 0 never emits, it agrees with the right marking and with
     uniform, while alpha = 0 is off by far more than 4 sigma."""
     g01, g0, c, u = run("ir_gap portal01"), run("ir_gap portal0"), _correct(), run("ir uniform")
-    assert (g01.rel(OUTER) < 0.06).all()
+    for r in (g01, c, u):
+        assert (r.rel(OUTER) < 0.06).all(), (r.label, r.rel(OUTER))
     assert_agree(g01, c, OUTER, region=False)
     assert_agree(g01, u, OUTER, region=False)
     assert_agree(c, u, OUTER, region=False)
@@ -466,6 +505,24 @@ def test_wrong_marking_alpha01_recovers_the_light_through_a_wide_gap():
     assert_agree(g01, c, every)
     assert_agree(g01, u, every)
     assert_agree(c, u, every)
+
+
+def test_two_windows_wrong_marking_alpha01_recovers_the_porch_light():
+    """two_windows (black exterior) with only the inner pane tagged: alpha = 0 misses the light
+    that bounces in the porch before the inner pane and reads low by more than 4 sigma at every
+    sensor (1-9%); alpha = 0.1 agrees with uniform on the region mean and all 6 sensors, and at
+    every sensor its 4-sigma band against uniform excludes alpha = 0's reading, so the
+    comparison would catch an alpha = 0.1 that lost the porch light. (The region, in the sun
+    patch, is lit almost entirely straight through both panes: alpha = 0 is 2% low there, within
+    its band.) The committed inner room's wrong marking cannot be resolved in CI time; this is
+    the same estimator on a scene where it can."""
+    u, g0, g1 = run("tw_black uniform"), run("tw_black_inner portal0"), run("tw_black_inner portal01")
+    tags = scene("tw_black_inner").portal_tags
+    assert (tags == 1).sum() == 2 and (scene("tw_black").portal_tags == 1).sum() == 4
+    for s in range(len(u.E)):
+        assert u.E[s] - g0.E[s] > K * np.hypot(u.dE[s], g0.dE[s]), (s, g0.E[s], u.E[s])
+        assert abs(u.E[s] - g0.E[s]) > K * np.hypot(u.dE[s], g1.dE[s]), (s, g0.E[s], u.E[s])
+    assert_agree(g1, u, range(len(u.E)))
 
 
 # ---------------------------------------------------------------------------------------------
