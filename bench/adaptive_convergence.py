@@ -73,8 +73,7 @@ def main() -> None:
         file, strategies, ref_emission = SCENES[name]
         path = str(ROOT / file)
         ref = reference(Strategy(ref_emission, path, ref_emission), args.reference_seconds,
-                        RESULTS / f"{name}_{ref_emission.replace('+', '_')}_"
-                        f"{args.reference_seconds:g}s_halves.npy", camera_only=True)
+                        RESULTS, camera_only=True)
         runs = compare([Strategy(e, path, e) for e in strategies], ref, args.seconds, args.step,
                        camera_only=True)
         learn = {e: f"{learn_seconds(file, e, args.seconds):.1f} s" for e in strategies

@@ -10,6 +10,8 @@ per-pixel errors of light tracing are heavy-tailed."""
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import json
 import pathlib
 import sys
 
@@ -49,6 +51,7 @@ class Result:
     useful_fraction: float
     seconds: float
     curve: list[tuple[float, float]]  # (seconds, RMS) of the first run, step by step
+    rms_per_seed: list[float]         # heavy tails show as a wide spread between seeds
 
 
 def region_of(scene) -> tuple[int, int, int, int]:
@@ -70,10 +73,23 @@ def region_image(s: fx.Session, region: tuple[int, int, int, int]) -> np.ndarray
     return s.luminance()[y0:y1, x0:x1].astype(np.float64)
 
 
-def reference(strategy: Strategy, seconds: float, cache: pathlib.Path,
+def scene_digest(scene_file: str) -> str:
+    """A hash of the scene file and its binary buffer: a cached reference is for this scene."""
+    path = pathlib.Path(scene_file)
+    h = hashlib.sha256(path.read_bytes())
+    h.update((path.parent / json.loads(path.read_text())["buffer"]).read_bytes())
+    return h.hexdigest()[:12]
+
+
+def reference(strategy: Strategy, seconds: float, cache_dir: pathlib.Path,
               camera_only: bool = False) -> Reference:
-    """A long render of the region in two halves, cached on disk (keyed by its settings)."""
-    cache.parent.mkdir(parents=True, exist_ok=True)
+    """A long render of the region in two halves, cached in `cache_dir` under a name made of
+    everything it depends on (the scene's digest, strategy, time, receivers)."""
+    stem = pathlib.Path(strategy.scene).name.removesuffix(".fenestra.json")
+    key = (f"{stem}_{scene_digest(strategy.scene)}_{strategy.emission.replace('+', '_')}"
+           f"_{strategy.defensive}_{seconds:g}s{'_camera' if camera_only else ''}")
+    cache = cache_dir / f"{key}_halves.npy"
+    cache_dir.mkdir(parents=True, exist_ok=True)
     if not cache.exists():
         halves = []
         for seed in (12345, 54321):
@@ -103,7 +119,8 @@ def compare(strategies: list[Strategy], ref: Reference, seconds: float, step: fl
             means.append(image.mean())
             stats = s.stats()
         r = Result(st, float(np.mean(means)), float(np.sqrt(max(0.0, np.mean(squared)))),
-                   stats["rays_emitted"], stats["useful_fraction"], stats["seconds"], curve)
+                   stats["rays_emitted"], stats["useful_fraction"], stats["seconds"], curve,
+                   [float(np.sqrt(max(0.0, q))) for q in squared])
         results.append(r)
         print(f"{st.label:40s} mean {r.mean:9.3f}  RMS {r.rms:9.4g}  rays {r.rays:>11,}"
               f"  useful {r.useful_fraction:.4f}", flush=True)
@@ -115,14 +132,16 @@ def table(results: list[Result], ref: Reference, reference_label: str,
     """Markdown rows; `extra` adds a column (keyed by label) under `extra_header`."""
     base = results[0].rms
     more = f" {extra_header} |" if extra is not None else ""
-    rows = ["| emission | mean cd/m² | RMS cd/m² | RMS ratio vs uniform | variance ratio | rays "
-            f"| useful fraction |{more}",
-            "|---|---|---|---|---|---|---|" + ("---|" if extra is not None else ""),
-            f"| reference ({reference_label}) | {ref.mean.mean():.3g} | | | | | |"
+    rows = ["| emission | mean cd/m² | RMS cd/m² | RMS per seed | RMS ratio vs uniform "
+            f"| variance ratio | rays | useful fraction |{more}",
+            "|---|---|---|---|---|---|---|---|" + ("---|" if extra is not None else ""),
+            f"| reference ({reference_label}) | {ref.mean.mean():.3g} | | | | | | |"
             + (" |" if extra is not None else "")]
     for r in results:
         ratio = base / r.rms if r.rms > 0 else float("inf")
         cell = f" {extra.get(r.strategy.label, '')} |" if extra is not None else ""
-        rows.append(f"| {r.strategy.label} | {r.mean:.3g} | {r.rms:.3g} | {ratio:.2f}× | "
-                    f"{ratio ** 2:.1f}× | {r.rays:,} | {r.useful_fraction:.4f} |{cell}")
+        per_seed = " / ".join(f"{x:.3g}" for x in r.rms_per_seed)
+        rows.append(f"| {r.strategy.label} | {r.mean:.3g} | {r.rms:.3g} | {per_seed} | "
+                    f"{ratio:.2f}× | {ratio ** 2:.1f}× | {r.rays:,} | {r.useful_fraction:.4f} |"
+                    f"{cell}")
     return "\n".join(rows)

@@ -31,9 +31,21 @@ def machine() -> str:
     return f"{cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()}"
 
 
+def invocation() -> list[str]:
+    """How to run this script again from the repository's root."""
+    script = pathlib.Path(sys.argv[0])
+    if script.suffix != ".py":  # e.g. blender, whose arguments name the script
+        return [script.as_posix()]
+    try:
+        script = script.resolve().relative_to(ROOT)
+    except ValueError:
+        pass
+    return [sys.executable, script.as_posix()]
+
+
 def update_section(name: str, body: str) -> None:
     """Replaces (or appends) the section `name` of docs/PERFORMANCE.md."""
-    command = " ".join(shlex.quote(a) for a in [pathlib.Path(sys.argv[0]).as_posix(), *sys.argv[1:]])
+    command = " ".join(shlex.quote(a) for a in [*invocation(), *sys.argv[1:]])
     stamp = datetime.datetime.now().strftime("%Y-%m-%d %H:%M")
     block = (f"<!-- bench:{name}:begin -->\n{body.rstrip()}\n\n"
              f"Command: `{command}`  \nMachine: {machine()}  \nRun: {stamp}\n"

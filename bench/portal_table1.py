@@ -24,7 +24,7 @@ def main() -> None:
     args = p.parse_args()
     # The reference is unbiased for any marking: portal with defensive mixing, window + door.
     ref = reference(Strategy("portal", SCENE, "portal", 0.1), args.reference_seconds,
-                    ROOT / "bench/results" / f"inner_room_reference_{args.reference_seconds:g}s_halves.npy")
+                    ROOT / "bench/results", camera_only=True)
     strategies = [
         Strategy("uniform", SCENE, "uniform"),
         Strategy("portal, window + door (α = 0.1)", SCENE, "portal", 0.1),
@@ -32,12 +32,15 @@ def main() -> None:
         Strategy("portal, gap only (α = 0)", GAP, "portal", 0.0),
         Strategy("portal, gap only (α = 0.1)", GAP, "portal", 0.1),
     ]
-    results = compare(strategies, ref, args.seconds)
+    # Camera only, as the learned-density benchmark: the useful fraction is then the share
+    # of rays that reach the image.
+    results = compare(strategies, ref, args.seconds, camera_only=True)
     update_section("portal_table1", "\n".join([
         "## Portal emission on the inner room (the article's Table 1)",
         "",
-        f"Equal time: {args.seconds:g} s per strategy and seed on all cores; RMS of the per-pixel",
-        "error over the scene's region, averaged over two seeds, against a "
+        f"Equal time: {args.seconds:g} s per strategy and seed on all cores, camera only; RMS of",
+        "the per-pixel error over the scene's region, averaged over two seeds (each seed's",
+        "own RMS beside it), against a "
         f"{args.reference_seconds:g} s reference",
         "(portal, window + door, α = 0.1, unbiased for any marking) whose own variance is",
         "removed. α = 0 is the article's pure method: it misses light that reaches the openings",
