@@ -388,6 +388,11 @@ PYBIND11_MODULE(_core, m) {
              [](const Session& s) {
                  return image_array(s.luminance_error(), s.height(), s.width(), 1);
              })
+        .def(
+            "ray_entries",
+            [](const Session& s) { return image_array(s.ray_entries(), s.height(), s.width(), 1); },
+            "(H, W) float32: per pixel, the fraction of emitted rays whose first diffuse "
+            "vertex (past any glass) the camera sees there; where rays enter the visible scene.")
         .def("illuminance",
              [](const Session& s) {
                  auto e = s.illuminance();

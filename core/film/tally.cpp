@@ -5,7 +5,7 @@
 namespace fenestra {
 
 void Tally::clear() {
-    for (auto* v : {&pixel_rgb, &pixel_sq, &sensor_sum, &sensor_sq})
+    for (auto* v : {&pixel_rgb, &pixel_sq, &sensor_sum, &sensor_sq, &entries})
         std::fill(v->begin(), v->end(), 0.0);
     useful = 0;
     touched.clear();
@@ -19,6 +19,7 @@ void Tally::add(const Tally& o) {
     add_vec(pixel_sq, o.pixel_sq);
     add_vec(sensor_sum, o.sensor_sum);
     add_vec(sensor_sq, o.sensor_sq);
+    add_vec(entries, o.entries);
     useful += o.useful;
 }
 
@@ -30,6 +31,8 @@ void Tally::drain(Tally& o) {
         }
         pixel_sq[p] += o.pixel_sq[p];
         o.pixel_sq[p] = 0.0;
+        entries[p] += o.entries[p];
+        o.entries[p] = 0.0;
     }
     o.touched.clear();
     for (std::size_t s = 0; s < sensor_sum.size(); ++s) {
@@ -78,6 +81,9 @@ double RayScratch::fold_into(Tally& tally, const FeedbackWeights& weights) {
         sum_sq += weights.sensor[s] * e * e;
         sensor_value_[s] = 0.0;
     }
+    // After the pixel loop: the entry pixel is among pixels_, so it is in `touched` now.
+    if (entry_ >= 0) tally.entries[entry_] += 1;
+    entry_ = -1;
     pixels_.clear();
     sensors_touched_.clear();
     ++tally.useful;

@@ -252,6 +252,15 @@ std::vector<float> Session::luminance_error() const {
     return err;
 }
 
+std::vector<float> Session::ray_entries() const {
+    std::lock_guard<std::mutex> lock(results_mutex_);
+    std::vector<float> out(receivers_.pixel_count());
+    const double per_ray = rays_ ? 1.0 / rays_ : 0.0;
+    for (std::size_t p = 0; p < out.size(); ++p)
+        out[p] = static_cast<float>(forward_.entries[p] * per_ray);
+    return out;
+}
+
 std::vector<double> Session::illuminance() const {
     std::lock_guard<std::mutex> lock(results_mutex_);
     std::vector<double> e(sensor_count());

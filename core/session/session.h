@@ -70,6 +70,9 @@ class Session {
     std::vector<float> luminance_error() const;  // standard error of Y per pixel
     std::vector<double> illuminance() const;     // lux per sensor
     std::vector<double> illuminance_error() const;
+    // Per pixel, the fraction of emitted rays whose first diffuse vertex it sees: where rays
+    // enter the visible scene (a count of rays, not weighted by what they carry).
+    std::vector<float> ray_entries() const;
     SessionStats stats() const;
 
     // Benchmarks only: records every ray the passes trace, one vector per thread slot.

@@ -40,21 +40,22 @@ LightTracer::LightTracer(const Scene& scene, const Receivers& receivers)
     }
 }
 
-void LightTracer::connect_to_camera(Vec3 x, Vec3 side, Rgb factor, RayScratch& out) const {
-    if (!receivers_.camera) return;
+int LightTracer::connect_to_camera(Vec3 x, Vec3 side, Rgb factor, RayScratch& out) const {
+    if (!receivers_.camera) return -1;
     const Camera& cam = *receivers_.camera;
     const Vec3 to_cam = cam.position - x;
     const double facing = dot(side, to_cam);  // unnormalised: no root for faces turned away
-    if (facing <= 0) return;
+    if (facing <= 0) return -1;
     const double dist2 = dot(to_cam, to_cam), dist = std::sqrt(dist2), inv_dist = 1 / dist;
     const Vec3 d = to_cam * inv_dist;
     const Camera::Projection proj = cam.project(-d);
-    if (!proj.visible) return;
+    if (!proj.visible) return -1;
     const double t = scene_.transmittance(x, d, dist);
-    if (t == 0) return;
+    if (t == 0) return -1;
     // Pixel value = mean radiance over the pixel's area on the image plane at unit distance.
     const double cos_x = facing * inv_dist, c = proj.cos_axis;
     out.add_pixel(proj.pixel, factor * (t * cos_x / (dist2 * cam.pixel_area() * c * c * c)));
+    return proj.pixel;
 }
 
 void LightTracer::connect_to_sensors(Vec3 x, Vec3 side, Rgb factor, RayScratch& out) const {
@@ -90,6 +91,7 @@ void LightTracer::trace(const EmittedRay& ray, Rng& rng, RayScratch& out) const 
         connect_to_sensors(origin, side, flux / kPi, out);
     }
     double tnear = 0;
+    bool first_diffuse = true;
     for (int vertex = 0; vertex < kMaxVertices; ++vertex) {
         Hit hit = scene_.intersect(origin, dir, tnear, std::numeric_limits<double>::infinity());
         if (!hit.found) return;
@@ -108,7 +110,10 @@ void LightTracer::trace(const EmittedRay& ray, Rng& rng, RayScratch& out) const 
         Vec3 side = dot(dir, hit.normal) < 0 ? hit.normal : -hit.normal;
         Vec3 x = hit.point + side * scene_.epsilon();
         Rgb reflected = flux * m.reflectance;
-        connect_to_camera(x, side, reflected / kPi, out);
+        const int pixel = connect_to_camera(x, side, reflected / kPi, out);
+        // Where the ray entered the visible scene: its first diffuse vertex, past any glass.
+        if (first_diffuse && pixel >= 0) out.set_entry(pixel);
+        first_diffuse = false;
         connect_to_sensors(x, side, reflected / kPi, out);
         double survive = std::min(1.0, m.reflectance.max());
         if (rng.uniform() >= survive) return;

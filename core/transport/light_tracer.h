@@ -19,8 +19,9 @@ class LightTracer {
   private:
     // Light leaving point x (on the side of unit normal `side`) toward each receiver, with
     // `radiance_factor` the outgoing radiance per unit flux (the BRDF ρ/π, or 1/π for the face an
-    // emitting surface emitted from) times the flux.
-    void connect_to_camera(Vec3 x, Vec3 side, Rgb radiance_factor, RayScratch& out) const;
+    // emitting surface emitted from) times the flux. connect_to_camera returns the pixel it
+    // added to, or -1 when the camera does not see x.
+    int connect_to_camera(Vec3 x, Vec3 side, Rgb radiance_factor, RayScratch& out) const;
     void connect_to_sensors(Vec3 x, Vec3 side, Rgb radiance_factor, RayScratch& out) const;
 
     const Scene& scene_;

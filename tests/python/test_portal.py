@@ -512,7 +512,8 @@ def test_no_portal_faces_warns_and_renders_uniform_bit_for_bit(tags, alpha):
     assert not any("portal" in w for w in u.stats()["warnings"])
     assert p.stats()["emission"] == "portal"
     assert u.illuminance().min() > 100 and u.luminance().max() > 0
-    for f in ("luminance", "luminance_error", "image", "illuminance", "illuminance_error"):
+    for f in ("luminance", "luminance_error", "image", "illuminance", "illuminance_error",
+              "ray_entries"):
         assert getattr(p, f)().tobytes() == getattr(u, f)().tobytes(), f
     assert p.stats()["useful_fraction"] == u.stats()["useful_fraction"]
 

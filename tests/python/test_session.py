@@ -25,6 +25,7 @@ def test_restart_with_a_new_camera_equals_a_fresh_session():
     assert s.stats()["passes"] == 4
     assert np.array_equal(s.luminance(), fresh.luminance())
     assert np.array_equal(s.illuminance(), fresh.illuminance())
+    assert np.array_equal(s.ray_entries(), fresh.ray_entries())  # reset with the other sums
 
 
 def test_stats_are_live_during_run_and_cancel_is_prompt():
