@@ -13,6 +13,7 @@ import bmesh
 import bpy
 import numpy as np
 
+from .false_colour import colour_map
 from .properties import LUX_ATTRIBUTE, PORTAL_ATTRIBUTE
 
 COLOURS = {1: (0.15, 0.45, 1.0, 0.45), 2: (1.0, 0.55, 0.1, 0.45), 3: (0.2, 0.85, 0.3, 0.45)}
@@ -24,11 +25,6 @@ _lux_handles: list = []
 _cache: dict = {}  # object name -> [(tag, GPUBatch)]; cleared on geometry/transform updates
 _lux_cache: dict = {}  # object name -> (world triangle corners, lux per corner); likewise
 
-# Viridis (as the command line's false-colour images), sRGB.
-VIRIDIS = np.array([(0x44, 0x01, 0x54), (0x47, 0x2d, 0x7b), (0x3b, 0x52, 0x8b),
-                    (0x2c, 0x72, 0x8e), (0x21, 0x91, 0x8c), (0x28, 0xae, 0x80),
-                    (0x5e, 0xc9, 0x62), (0xad, 0xdc, 0x30), (0xfd, 0xe7, 0x25)],
-                   dtype=np.float32) / 255.0
 LUX_ALPHA = 0.85
 
 
@@ -89,15 +85,6 @@ def _shader(names=("UNIFORM_COLOR", "3D_UNIFORM_COLOR")):
 
 
 # -- sensor grids in false colour -------------------------------------------------------------
-
-def colour_map(t: np.ndarray) -> np.ndarray:
-    """sRGB colours (N, 3) for t in [0, 1] (clamped), interpolated in the Viridis table."""
-    t = np.clip(np.nan_to_num(np.asarray(t, dtype=np.float64)), 0.0, 1.0)
-    x = t * (len(VIRIDIS) - 1)
-    i = np.minimum(x.astype(np.int64), len(VIRIDIS) - 2)
-    f = (x - i)[:, None]
-    return ((1 - f) * VIRIDIS[i] + f * VIRIDIS[i + 1]).astype(np.float32)
-
 
 def lux_scale(values: np.ndarray) -> tuple[float, float]:
     """The (low, high) ends of the log scale: the positive minimum and the maximum; a

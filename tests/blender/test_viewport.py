@@ -318,6 +318,7 @@ def test_lux_overlay_data(empty_file):
     import bpy
     from fenestra import overlay
     from fenestra.engine import store_lux
+    from fenestra.false_colour import VIRIDIS
     scenes.build_blender(empty_file)
     grid = bpy.data.objects["sensors"]
     assert overlay.sensor_lux_triangles(grid) is None  # no result yet
@@ -332,7 +333,7 @@ def test_lux_overlay_data(empty_file):
     t = overlay.lux_position([10.0, 3000.0, 0.0, 1e6], lo, hi)
     assert t.tolist() == [0.0, 1.0, 0.0, 1.0]
     colours = overlay.colour_map(np.array([0.0, 1.0]))
-    assert np.allclose(colours[0], overlay.VIRIDIS[0]) and np.allclose(colours[1], overlay.VIRIDIS[-1])
+    assert np.allclose(colours[0], VIRIDIS[0]) and np.allclose(colours[1], VIRIDIS[-1])
     text = overlay.legend_text(lo, hi, values)
     assert "10 lx" in text and "3,000 lx" in text
     assert overlay.lux_scale(np.zeros(3)) == (1.0, 10.0)
