@@ -6,7 +6,8 @@ selection, the camera object and sensor grids do not. view_draw (main thread, on
 turns the 3D view into a pinhole camera (viewport.view_frame), hands a new scene or a new view to
 the background render (viewport.ViewportRender), and draws its latest image with the `gpu`
 module: linear RGB times the exposure, a scene-linear texture that Blender's view transform
-(Filmic, Standard, ...) maps to the display. A timer, not a redraw loop, asks for a redraw when a
+(Filmic, Standard, ...) maps to the display; or, with the Ray Entries display, the heat map of
+where emitted rays land (entry_map). A timer, not a redraw loop, asks for a redraw when a
 new pass is ready, so an idle view costs nothing and the UI stays responsive.
 """
 from __future__ import annotations
@@ -16,7 +17,9 @@ import weakref
 import bpy
 import numpy as np
 
+from .entry_map import caption, entry_map
 from .export import export_depsgraph
+from .false_colour import srgb_to_linear
 from .progressive import auto_exposure, format_stats, relative_noise
 from .viewport import ViewportRender, view_frame
 
@@ -26,7 +29,7 @@ _renders: "weakref.WeakSet[ViewportRender]" = weakref.WeakSet()
 
 # Settings that change the image only through the exposure or the film's size: no new scene.
 _DISPLAY_ONLY = {"use_auto_exposure", "exposure", "viewport_pixel_size", "viewport_pass_limit",
-                 "viewport_time_limit", "time_limit", "pass_limit"}
+                 "viewport_time_limit", "time_limit", "pass_limit", "viewport_display"}
 
 
 def _settings_signature(scene, depsgraph) -> tuple:
@@ -139,14 +142,30 @@ def _on_load_pre(*_args) -> None:
     stop_all()
 
 
+def display_pixels(snapshot, settings) -> tuple[np.ndarray, str]:
+    """What the viewport shows of `snapshot` for the render settings: (H, W, 3) float32
+    scene-linear pixels, row 0 at the top, and a caption for the header."""
+    if settings.viewport_display == "RAY_ENTRIES":
+        entries = entry_map(snapshot.entries)
+        # The viewport applies the scene's view transform to whatever the engine draws (with
+        # bind_display_space_shader or without: measured in Blender 3.4 under Xvfb), so the
+        # map's sRGB colours go in decoded: exact under Standard, a little lifted by Filmic.
+        return srgb_to_linear(entries.rgb), caption(entries)
+    if settings.use_auto_exposure:
+        exposure = auto_exposure(snapshot.luminance)
+    else:
+        exposure = settings.exposure
+    return snapshot.rgb * np.float32(exposure), ""
+
+
 class _Texture:
     """The last uploaded image (a GPU texture) and where it goes in the region."""
 
-    def __init__(self, rgb: np.ndarray, exposure: float, frame, key):
+    def __init__(self, rgb: np.ndarray, frame, key):
         import gpu
         h, w, _ = rgb.shape
         pixels = np.empty((h, w, 4), dtype=np.float32)
-        pixels[..., :3] = rgb[::-1] * np.float32(exposure)  # bottom row first
+        pixels[..., :3] = rgb[::-1]  # bottom row first
         pixels[..., 3] = 1.0
         buffer = gpu.types.Buffer("FLOAT", pixels.size)
         np.frombuffer(buffer, dtype=np.float32)[:] = pixels.ravel()
@@ -176,6 +195,7 @@ class ViewportMixin:
             self._fenestra_signature = None
             self._fenestra_texture = None
             self._fenestra_message = ""
+            self._fenestra_caption = ""
             _track(render)
         return render
 
@@ -233,18 +253,15 @@ class ViewportMixin:
         serial = render.serial
         render.drawn_serial = serial
         old = self._fenestra_texture
-        exposure_key = (settings.use_auto_exposure, settings.exposure)
-        if old is not None and old.key == (serial, exposure_key):
+        # The display settings are in the key: changing them uploads again, restarts nothing.
+        key = (serial, settings.use_auto_exposure, settings.exposure, settings.viewport_display)
+        if old is not None and old.key == key:
             return
         snapshot = render.snapshot()
         if snapshot is None or snapshot.stats["passes"] == 0:
             return  # keep the last image until the new view has a pass
-        if settings.use_auto_exposure:
-            exposure = auto_exposure(snapshot.luminance)
-        else:
-            exposure = settings.exposure
-        self._fenestra_texture = _Texture(snapshot.rgb, exposure, snapshot.frame,
-                                          (serial, exposure_key))
+        pixels, self._fenestra_caption = display_pixels(snapshot, settings)
+        self._fenestra_texture = _Texture(pixels, snapshot.frame, key)
         self._fenestra_stats = snapshot.stats
         self._fenestra_noise = relative_noise(snapshot.luminance, snapshot.error)
 
@@ -258,6 +275,8 @@ class ViewportMixin:
         if stats is None:
             return "Fenestra: starting"
         text = format_stats(stats, self._fenestra_noise)
+        if self._fenestra_caption:
+            text += f" | {self._fenestra_caption}"
         if state == "done":
             text += " | done"
         if self._fenestra_message:

@@ -19,3 +19,8 @@ def colour_map(t: np.ndarray) -> np.ndarray:
     f = (x - i)[..., None]
     return ((1 - f) * VIRIDIS[i] + f * VIRIDIS[i + 1]).astype(np.float32)
 
+
+def srgb_to_linear(c: np.ndarray) -> np.ndarray:
+    """The sRGB transfer function undone (IEC 61966-2-1), elementwise, float32."""
+    c = np.asarray(c, dtype=np.float32)
+    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4).astype(np.float32)

@@ -62,6 +62,14 @@ class FenestraRenderSettings(bpy.types.PropertyGroup):
                ("8", "8x", "8 x 8 screen pixels per film pixel")],
         description="Resolution of the viewport render (Rendered shading): light tracing "
                     "converges per pixel, so coarser pixels show the light sooner")
+    viewport_display: EnumProperty(
+        name="Display", default="IMAGE",
+        items=[("IMAGE", "Image", "The rendered image"),
+               ("RAY_ENTRIES", "Ray Entries",
+                "Where emitted rays first land in view, in false colour (dark: none, yellow: "
+                "the most): what the emission strategy aims at or has learned")],
+        description="What the viewport render (Rendered shading) shows; switching does not "
+                    "restart it")
     viewport_pass_limit: IntProperty(
         name="Viewport Pass Limit", min=0, default=1000,
         description="The viewport render stops after this many passes per view (0: never)")

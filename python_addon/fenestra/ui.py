@@ -64,6 +64,7 @@ class RENDER_PT_fenestra_viewport(_EnginePanel, bpy.types.Panel):
         col.prop(s, "viewport_pass_limit", text="Pass Limit")
         col.prop(s, "viewport_time_limit", text="Time Limit")
         layout.prop(s, "viewport_pixel_size")
+        layout.prop(s, "viewport_display")
 
 
 class RENDER_PT_fenestra_emission(_EnginePanel, bpy.types.Panel):

@@ -104,6 +104,7 @@ class Snapshot:
     rgb: np.ndarray  # (H, W, 3) linear RGB, cd/m², row 0 at the top
     luminance: np.ndarray  # (H, W) cd/m²
     error: np.ndarray  # (H, W) standard error of the luminance
+    entries: np.ndarray  # (H, W) ray entries per emitted ray (Session.ray_entries)
     frame: ViewFrame
     stats: dict
     serial: int  # increases with every finished pass or restart
@@ -246,8 +247,9 @@ class ViewportRender:
             rgb = session.image()
             luminance = session.luminance()
             error = session.luminance_error()
+            entries = session.ray_entries()
             stats = session.stats()
-        return Snapshot(rgb, luminance, error, frame, stats, serial)
+        return Snapshot(rgb, luminance, error, entries, frame, stats, serial)
 
     # -- the worker -----------------------------------------------------------------------
 

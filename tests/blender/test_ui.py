@@ -80,6 +80,7 @@ def test_panels_draw(empty_file):
             if hasattr(panel, "poll"):
                 assert panel.poll(context), panel
             draw(panel, context)
+    assert ("prop", "viewport_display") in draw(ui.RENDER_PT_fenestra_viewport, context)
     for sky in ("CIE", "UNIFORM", "TABLE", "NONE"):
         world.fenestra.sky_model = sky
         draw(ui.WORLD_PT_fenestra_sky, context)
