@@ -1,8 +1,10 @@
 """Rendered shading in Blender's real window, under Xvfb (software OpenGL): a small daylit room
-with a tagged window, seen from inside toward the window. Two screenshots (kept in
-tests/artifacts/gui/): an early one after a few passes and a late one after six times as many.
-Checks: the render is not blank, the tag overlay tints the window pane blue, the late image is
-less noisy than the early one, and leaving Rendered shading stops the render thread.
+with a tagged window, seen from inside toward the window. Three screenshots (kept in
+tests/artifacts/gui/): an early one after a few passes, a late one after six times as many, and
+one after switching the display to Ray Entries. Checks: the render is not blank, the tag
+overlay tints the window pane blue, the late image is less noisy than the early one, the
+switch keeps the session and draws the heat map in its own colours, and leaving Rendered
+shading stops the render thread.
 
 Runs in the headless suite (it starts its own Blender under xvfb-run); skipped when xvfb-run is
 missing. Alone: tests/blender/run_gui.sh."""
@@ -123,3 +125,47 @@ def test_rendered_viewport_under_xvfb(addon, user_scripts):
     info_path.write_text(json.dumps(info, indent=2))
     assert luma["late"].mean() > 0.01, "the wall is black"
     assert noise["late"] < 0.8 * noise["early"], noise
+    check_entries_shot(info, region)
+
+
+def check_entries_shot(info, region):
+    """The Ray Entries display: drawn without restarting the render, and showing the heat map
+    the driver saved (a pass or so later) in its own colours, under the Standard view
+    transform: compared in blocks of 8 x 8 film pixels (32 x 32 screen pixels) away from the
+    header text and the camera's outline, so that neither texture filtering nor the noise
+    between neighbouring pixels counts. The room has both ends of the scale: the sun patch
+    and the south wall, where daylight, which comes in going north, never lands first."""
+    shot = info["shots"]["entries"]
+    assert info["same_session"]
+    assert shot["passes"] >= info["shots"]["late"]["passes"]  # went on, did not start over
+    assert "ray entries:" in info["entries_status_text"]
+    assert "% of rays land in view" in info["entries_status_text"]
+    image = load_png(ARTIFACTS / "entries.png")  # row 0 at the bottom
+    heat = np.load(ARTIFACTS / "entries_map.npy")  # (H, W, 3) sRGB, row 0 at the top
+    h, w, _ = heat.shape
+    x0, y0, x1, y1 = info["entries_rect"]  # the film in region pixels, origin bottom-left
+    sx, sy = (x1 - x0) / w, (y1 - y0) / h
+    rx, ry, rw, rh = region
+    b = 8
+    shown, expected = [], []
+    for by in range(h // b):
+        top, bottom = ry + y1 - by * b * sy, ry + y1 - (by + 1) * b * sy  # window rows
+        if bottom < ry + 0.05 * rh or top > ry + 0.8 * rh:
+            continue
+        for bx in range(w // b):
+            left, right = rx + x0 + bx * b * sx, rx + x0 + (bx + 1) * b * sx
+            if left < rx + 0.02 * rw or right > rx + 0.98 * rw:
+                continue
+            block = image[int(np.ceil(bottom)):int(top), int(np.ceil(left)):int(right)]
+            shown.append(block.reshape(-1, 3).mean(axis=0))
+            expected.append(heat[by * b:(by + 1) * b, bx * b:(bx + 1) * b].reshape(-1, 3)
+                            .mean(axis=0))
+    shown, expected = np.array(shown), np.array(expected)
+    assert len(shown) > 300
+    luma = expected @ np.array([0.2126, 0.7152, 0.0722])
+    assert luma.min() < 0.1 and luma.max() > 0.5  # both ends of the scale are in view
+    # Most blocks match to the 8-bit rounding (Filmic would lift the dark end by 0.03-0.04);
+    # a few are crossed by the camera's outline or the 3D cursor.
+    off = np.abs(shown - expected).max(axis=1)
+    assert np.median(off) < 0.002 and np.mean(off < 0.01) > 0.9, \
+        f"median {np.median(off):.4f}, blocks off by > 0.01: {np.mean(off >= 0.01):.3f}"

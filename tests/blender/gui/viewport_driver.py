@@ -5,9 +5,14 @@
 Maximises the 3D view, looks from inside the room at the south wall with its tagged window,
 switches to Rendered shading (engine FENESTRA), and takes two window screenshots: an early one
 once the viewport render has a few passes, a late one several times as many passes later.
-Writes OUT_DIR/early.png, OUT_DIR/late.png and OUT_DIR/info.json (the passes at each shot, the
-3D view's region in window pixels, the window pane's corners projected into it, the header
-text), then quits. Any failure writes info.json with "error" and exits 1.
+Then switches the display to Ray Entries (with the Standard view transform, under which it
+shows its colours exactly, and the Fenestra overlays hidden, so all of it can be compared) and
+takes a third once the heat map is drawn.
+Writes OUT_DIR/early.png, OUT_DIR/late.png, OUT_DIR/entries.png, OUT_DIR/entries_map.npy (the
+heat map's sRGB colours per film pixel) and OUT_DIR/info.json (the passes at each shot, the 3D
+view's region in window pixels, the window pane's corners projected into it, the header texts,
+whether the switch kept the session, the film's rectangle in the region), then quits. Any
+failure writes info.json with "error" and exits 1.
 """
 import json
 import os
@@ -131,6 +136,29 @@ def tick():
             shoot("late")
             rs = renders()
             info["status_text"] = rs[0].status_text if rs else None
+            # display only: the same session must go on
+            state["session"] = rs[0]._session
+            bpy.context.scene.view_settings.view_transform = "Standard"
+            wm = bpy.context.window_manager
+            wm.fenestra_show_tags = wm.fenestra_show_lux = False
+            bpy.context.scene.fenestra.viewport_display = "RAY_ENTRIES"
+            state["step"] = "entries"
+        elif step == "entries":
+            rs = renders()
+            if rs and "ray entries" in rs[0].status_text:
+                time.sleep(0.3)  # let the redraw land
+                state["step"] = "draw_entries"
+        elif step == "draw_entries":
+            shoot("entries")
+            rs = renders()
+            info["entries_status_text"] = rs[0].status_text
+            info["same_session"] = rs[0]._session is state["session"]
+            # what the heat map should look like (a pass or so later) and where it was drawn
+            import numpy as np
+            from fenestra.entry_map import entry_map
+            snapshot = rs[0].snapshot()
+            np.save(OUT / "entries_map.npy", entry_map(snapshot.entries).rgb)
+            info["entries_rect"] = list(snapshot.frame.rect)
             # tear down: leave Rendered shading; the render must stop
             _w, area, _r = view3d()
             area.spaces.active.shading.type = "SOLID"
