@@ -15,7 +15,7 @@ from fenestra.geometry import rectangle  # noqa: E402
 
 W, D, H = 5.0, 4.0, 3.0             # interior: x east, y north, z up
 WINDOW = (1.3, 0.9, 3.7, 2.4)        # (u0, v0, u1, v1) on the south wall, metres
-GROUND = 30.0                        # side of the ground square around the room
+GROUND = 16.0                        # side of the ground square around the room
 
 
 def build() -> fx.Scene:

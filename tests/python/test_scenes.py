@@ -72,6 +72,22 @@ def test_scene_file_loads_with_camera_region_sensors(generated, stem):
     assert committed.region == scene.region
 
 
+def test_daylit_room_file_is_its_generator():
+    """The committed default scene is what make_daylit_room.build() makes (the two once
+    disagreed on the ground's size)."""
+    spec = importlib.util.spec_from_file_location(
+        "scene_daylit_room", SCENES / "daylit_room" / "make_daylit_room.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    built = module.build()
+    committed = fx.load_scene(str(SCENES / "daylit_room" / "daylit_room.fenestra.json"))
+    assert committed.meshes == built.meshes
+    for name in ("vertices", "triangles", "portal_tags", "material_ids"):
+        np.testing.assert_array_equal(getattr(committed, name), getattr(built, name), name)
+    np.testing.assert_array_equal(committed.sky.values, built.sky.values)
+    assert committed.region == built.region
+
+
 def test_inner_room_tags_window_and_doorway(generated, inner):
     scene = fx.load_scene(str(generated["inner_room"]))
     assert set(np.unique(scene.portal_tags)) == {0, 1, 3}
