@@ -155,8 +155,14 @@ void Portals::add_opening_hulls(const Scene& scene, const std::vector<uint32_t>&
     for (std::size_t v = 0; v < positions.size(); ++v)
         group_vertices[vertex_groups.find(v)].push_back(v);
     std::map<std::size_t, Vec3> group_normal;  // of any one face, for a flat group's plane
-    for (std::size_t i = 0; i < openings.size(); ++i)
-        group_normal.try_emplace(vertex_groups.find(corners[i][0]), scene.normal(openings[i]));
+    std::map<std::size_t, double> group_area;  // of its own faces
+    std::map<std::size_t, int> group_faces;
+    for (std::size_t i = 0; i < openings.size(); ++i) {
+        const std::size_t root = vertex_groups.find(corners[i][0]);
+        group_normal.try_emplace(root, scene.normal(openings[i]));
+        group_area[root] += scene.area(openings[i]);
+        ++group_faces[root];
+    }
 
     for (const auto& [root, members] : group_vertices) {
         std::vector<Vec3> pts;
@@ -192,10 +198,22 @@ void Portals::add_opening_hulls(const Scene& scene, const std::vector<uint32_t>&
             for (std::size_t k = 1; k + 1 < hull.size(); ++k)
                 triangles_.push_back(make_triangle(pts[hull[0]], pts[hull[k]], pts[hull[k + 1]]));
         }
-        if (triangles_.size() == before)
+        if (triangles_.size() == before) {
             warnings_.push_back(
                 "an opening group of " + std::to_string(pts.size()) +
                 " vertices has no convex hull (degenerate); it is not used as a portal");
+            continue;
+        }
+        double hull_area = 0;
+        for (std::size_t t = before; t < triangles_.size(); ++t) hull_area += triangles_[t].area;
+        // A frame's hull adds the aperture it surrounds; one that adds nothing is a piece of a
+        // frame that shares no corner with the rest, or a face that fills its own aperture.
+        if (hull_area <= group_area.at(root) * (1 + 1e-9))
+            warnings_.push_back(
+                "an opening group of " + std::to_string(group_faces.at(root)) +
+                " faces spans no aperture (its convex hull is no larger than its faces): the "
+                "faces of one frame must share their corner vertices, and a face that fills an "
+                "aperture is tagged window or door");
     }
 }
 

@@ -1057,6 +1057,84 @@ TEST(PortalSampling, OpeningHullHalvesAndCarriesTheFlux) {
     expect_mean(flux, expected, "opening hull, sun");
 }
 
+// The portals that opening-tagged frames (diffuse, as reveals are) turn into.
+struct Frames {
+    std::unique_ptr<Scene> scene;
+    std::unique_ptr<Portals> portals;
+};
+
+Frames frames(const std::vector<Rect>& rects) {
+    SceneDesc desc;
+    for (Rect r : rects) {
+        r.tag = PortalTag::Opening;
+        add_rect(desc, r, Material::diffuse(Rgb(0.5)));
+    }
+    Frames f;
+    f.scene = std::make_unique<Scene>(desc);
+    f.portals = std::make_unique<Portals>(*f.scene);
+    return f;
+}
+
+// The four reveals of a tunnel through a wall: x0..x1 by z0..z1, y0..y1 deep.
+std::vector<Rect> tunnel(double x0, double x1, double y0, double y1, double z0, double z1) {
+    return {{"bottom", {x0, y0, z0}, {x1 - x0, 0, 0}, {0, y1 - y0, 0}},
+            {"top", {x0, y0, z1}, {x1 - x0, 0, 0}, {0, y1 - y0, 0}},
+            {"left", {x0, y0, z0}, {0, y1 - y0, 0}, {0, 0, z1 - z0}},
+            {"right", {x1, y0, z0}, {0, y1 - y0, 0}, {0, 0, z1 - z0}}};
+}
+
+bool warns_of(const Portals& p, const std::string& what) {
+    for (const auto& w : p.warnings())
+        if (w.find(what) != std::string::npos) return true;
+    return false;
+}
+
+// A flat frame (a ring of four strips in one plane, around a 1 x 1.2 m hole) is refused by
+// qhull in 3-D; its hull is then the polygon it spans in its plane: the hole is covered.
+TEST(PortalHulls, FlatFrameSpansItsAperture) {
+    const Frames f = frames({{"bottom", {-0.1, 0, 0.9}, {1.2, 0, 0}, {0, 0, 0.1}},
+                             {"top", {-0.1, 0, 2.2}, {1.2, 0, 0}, {0, 0, 0.1}},
+                             {"left", {-0.1, 0, 1.0}, {0.1, 0, 0}, {0, 0, 1.2}},
+                             {"right", {1.0, 0, 1.0}, {0.1, 0, 0}, {0, 0, 1.2}}});
+    // Scene vertices are float32: areas are good to ~1e-7.
+    EXPECT_NEAR(f.portals->total_area(), 1.2 * 1.4, 1e-6);
+    EXPECT_NEAR(f.portals->projected_area({0, 1, 0}), 1.2 * 1.4, 1e-6);
+    EXPECT_NEAR(f.portals->projected_area({1, 0, 0}), 0.0, 1e-12);
+    EXPECT_TRUE(f.portals->warnings().empty());
+    const Vec3 through_hole{0.5, -1, 1.6}, through_strip{-0.05, -1, 0.95};
+    EXPECT_EQ(f.portals->crossings(through_hole, {0, 1, 0}), 1);
+    EXPECT_EQ(f.portals->crossings(through_strip, {0, 1, 0}), 1);
+}
+
+// Two frames are two groups, each its own hull (a box of 12 triangles).
+TEST(PortalHulls, SeparateFramesAreSeparateHulls) {
+    std::vector<Rect> rects = tunnel(0, 1, 0, 0.3, 1, 2.2);
+    for (const Rect& r : tunnel(3, 3.8, 0, 0.3, 0.5, 2.5)) rects.push_back(r);
+    const Frames f = frames(rects);
+    auto box_area = [](double w, double d, double h) { return 2 * (w * d + w * h + d * h); };
+    EXPECT_EQ(f.portals->triangles().size(), 24u);
+    EXPECT_NEAR(f.portals->total_area(), box_area(1, 0.3, 1.2) + box_area(0.8, 0.3, 2.0), 1e-6);
+    EXPECT_NEAR(f.portals->projected_area({0, 1, 0}), 2 * (1 * 1.2 + 0.8 * 2.0), 1e-6);
+    EXPECT_TRUE(f.portals->warnings().empty());
+}
+
+// A frame whose pieces share no corner is four groups, each a flat strip whose hull is itself:
+// the aperture between them is not covered, and the marking says so.
+TEST(PortalHulls, FrameOfUnweldedPiecesWarns) {
+    std::vector<Rect> rects = tunnel(0, 1, 0, 0.3, 1, 2.2);
+    for (Rect& r : rects) {  // each piece 1 cm short of the corners along its length
+        const Vec3 along = r.e1.x != 0 ? r.e1 : r.e2;
+        const Vec3 shrink = along * (0.01 / length(along));
+        r.p0 = r.p0 + shrink;
+        (r.e1.x != 0 ? r.e1 : r.e2) = along - shrink * 2;
+    }
+    const Frames f = frames(rects);
+    EXPECT_NEAR(f.portals->projected_area({0, 1, 0}), 0.0, 1e-12) << "the hole is not covered";
+    EXPECT_TRUE(warns_of(*f.portals, "spans no aperture"));
+    const Frames welded = frames(tunnel(0, 1, 0, 0.3, 1, 2.2));
+    EXPECT_FALSE(warns_of(*welded.portals, "spans no aperture"));
+}
+
 // A sun of half-angle α through one window: ∫_disc L S |v·n| dω = E S (v_sun·n) (1 + cos α)/2.
 TEST(PortalSampling, MeanFluxThroughWindowSun) {
     const Rect window{"south", {1, 0, 1}, {2, 0, 0}, {0, 0, 1.5}, PortalTag::Window};
