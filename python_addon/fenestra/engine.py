@@ -8,6 +8,8 @@ second: Combined (scene-linear RGB times the exposure), Luminance (absolute cd/m
 """
 from __future__ import annotations
 
+import queue
+import threading
 import time
 
 import numpy as np
@@ -22,10 +24,16 @@ from .properties import LUX_ATTRIBUTE
 
 PASSES = (("Luminance", 1, "X", "VALUE"), ("Noise", 1, "X", "VALUE"))
 
-# Sensor results waiting for the main thread: {object name: lux per face}. A render job runs
-# outside the main thread, where Blender data must not be changed; `render_complete` (main
-# thread) and the end of a background render store them as the face attribute fenestra_lux.
-_pending_lux: dict[str, np.ndarray] = {}
+# Sensor results on their way to the meshes. F12 runs render() and then the render_complete or
+# render_cancel handler in Blender's render job thread, where Blender data must not be changed.
+# So render() collects {object name: lux per face} in _rendered; the handler, once the job no
+# longer reads the scene, only moves that batch to _ready; a main-thread timer (_lux_timer)
+# writes it as the face attribute fenestra_lux. A blocking render (`-b -f 1`, a script's
+# bpy.ops.render.render()) runs in the main thread, where no timer fires: the handler writes.
+LUX_TIMER_INTERVAL = 0.25  # seconds
+_rendered: dict[str, np.ndarray] = {}
+_rendered_lock = threading.Lock()
+_ready: "queue.Queue[dict[str, np.ndarray]]" = queue.Queue()
 
 
 def session_options(settings) -> dict:
@@ -60,20 +68,60 @@ def store_lux(object_name: str, lux: np.ndarray) -> str | None:
 
 
 def flush_pending_lux() -> list[str]:
+    """Writes the sensor results of finished renders (main thread only); returns the
+    problems, also printed."""
     problems = []
-    while _pending_lux:
-        name, lux = _pending_lux.popitem()
-        problem = store_lux(name, lux)
-        if problem:
-            problems.append(problem)
+    for batch in _take_ready():
+        for name, lux in batch.items():
+            try:
+                problem = store_lux(name, lux)
+            except (ReferenceError, RuntimeError, ValueError) as error:  # never stop the timer
+                problem = f"sensor grid '{name}': {error}"
+            if problem:
+                problems.append(problem)
     for problem in problems:
         print(f"Fenestra: {problem}")
     return problems
 
 
+def _take_ready() -> list[dict[str, np.ndarray]]:
+    batches = []
+    while True:
+        try:
+            batches.append(_ready.get_nowait())
+        except queue.Empty:
+            return batches
+
+
+def _discard_lux() -> None:
+    with _rendered_lock:
+        _rendered.clear()
+    _take_ready()
+
+
 @bpy.app.handlers.persistent
-def _on_render_complete(*_args) -> None:
-    flush_pending_lux()
+def _on_render_end(*_args) -> None:
+    """render_complete and render_cancel (the passes of a cancelled render are kept): in the
+    render job's thread for F12, so this only queues."""
+    with _rendered_lock:
+        batch = dict(_rendered)
+        _rendered.clear()
+    if batch:
+        _ready.put(batch)
+    if threading.current_thread() is threading.main_thread():
+        flush_pending_lux()
+
+
+def _lux_timer() -> float:
+    # Not while a render job runs: it may be evaluating the scene these meshes belong to.
+    if not _ready.empty() and not bpy.app.is_job_running("RENDER"):
+        flush_pending_lux()
+    return LUX_TIMER_INTERVAL
+
+
+@bpy.app.handlers.persistent
+def _on_load_pre(*_args) -> None:
+    _discard_lux()  # the results name objects of the file being closed
 
 
 class FenestraRenderEngine(ViewportMixin, bpy.types.RenderEngine):
@@ -145,10 +193,9 @@ class FenestraRenderEngine(ViewportMixin, bpy.types.RenderEngine):
 
         if exported.sensors is not None and stats["passes"] > 0:
             lux = session.illuminance()
-            for group in exported.sensor_groups:
-                _pending_lux[group.object_name] = lux[group.start:group.start + group.count]
-            if bpy.app.background:  # no job thread: this is the main thread
-                flush_pending_lux()
+            with _rendered_lock:
+                for group in exported.sensor_groups:
+                    _rendered[group.object_name] = lux[group.start:group.start + group.count]
 
     @staticmethod
     def _write_result(result, session, settings) -> float:
@@ -187,17 +234,30 @@ def get_panels():
     return panels
 
 
+def _handlers() -> list:
+    h = bpy.app.handlers
+    return [(h.render_complete, _on_render_end), (h.render_cancel, _on_render_end),
+            (h.load_pre, _on_load_pre)]
+
+
 def register() -> None:
     bpy.utils.register_class(FenestraRenderEngine)
     for panel in get_panels():
         panel.COMPAT_ENGINES.add("FENESTRA")
-    if _on_render_complete not in bpy.app.handlers.render_complete:
-        bpy.app.handlers.render_complete.append(_on_render_complete)
+    for handlers, handler in _handlers():
+        if handler not in handlers:
+            handlers.append(handler)
+    if not bpy.app.timers.is_registered(_lux_timer):
+        bpy.app.timers.register(_lux_timer, first_interval=LUX_TIMER_INTERVAL, persistent=True)
 
 
 def unregister() -> None:
-    if _on_render_complete in bpy.app.handlers.render_complete:
-        bpy.app.handlers.render_complete.remove(_on_render_complete)
+    if bpy.app.timers.is_registered(_lux_timer):
+        bpy.app.timers.unregister(_lux_timer)
+    for handlers, handler in _handlers():
+        if handler in handlers:
+            handlers.remove(handler)
+    _discard_lux()
     for panel in get_panels():
         panel.COMPAT_ENGINES.discard("FENESTRA")
     bpy.utils.unregister_class(FenestraRenderEngine)

@@ -42,10 +42,17 @@ def test_registered(addon):
 
 def test_unregister_register_cycle(addon):
     import bpy
+    import numpy as np
     import fenestra
+    from fenestra import engine
+    engine._ready.put({"sensors": np.ones(3)})  # a result the timer has not written yet
     fenestra.unregister()
     try:
         assert "FENESTRA" not in engines()
+        assert not bpy.app.timers.is_registered(engine._lux_timer)
+        assert engine._on_render_end not in bpy.app.handlers.render_complete
+        assert engine._on_render_end not in bpy.app.handlers.render_cancel
+        assert engine._ready.empty()
         assert not hasattr(bpy.types.Scene, "fenestra")
         assert not hasattr(bpy.types, "FENESTRA_OT_tag_faces")
         assert not hasattr(bpy.types, "VIEW3D_PT_fenestra_tags")
@@ -54,3 +61,4 @@ def test_unregister_register_cycle(addon):
     assert "FENESTRA" in engines()
     assert hasattr(bpy.types.Scene, "fenestra")
     assert hasattr(bpy.types, "FENESTRA_OT_tag_faces")
+    assert bpy.app.timers.is_registered(engine._lux_timer)

@@ -2,6 +2,7 @@
 final render in this process (passes, sensors → fenestra_lux, CSV); errors from the core are
 reported, not raised."""
 import csv
+import threading
 
 import numpy as np
 import pytest
@@ -71,6 +72,38 @@ def test_engine_render_stores_lux(empty_file):
     attribute.data.foreach_get("value", lux)
     np.testing.assert_allclose(lux, b.illuminance(), rtol=1e-6)
     assert scene.render.engine == "FENESTRA"
+
+
+def test_lux_of_a_render_job_is_written_by_the_main_thread_timer(empty_file):
+    """F12 calls render() and then render_complete (or render_cancel) in Blender's render job
+    thread, where Blender data must not change: render() only collects the results, the
+    handler only queues them, and the main-thread timer writes them."""
+    import bpy
+    from fenestra import engine
+    handlers = bpy.app.handlers
+    assert engine._on_render_end in handlers.render_complete
+    assert engine._on_render_end in handlers.render_cancel
+    assert bpy.app.timers.is_registered(engine._lux_timer)
+    scenes.build_blender(empty_file, passes=2, seed=OPTIONS["seed"])
+    grid = bpy.data.objects["sensors"]
+    handlers.render_complete.remove(engine._on_render_end)
+    try:
+        bpy.ops.render.render()
+    finally:
+        handlers.render_complete.append(engine._on_render_end)
+    assert "fenestra_lux" not in grid.data.attributes  # render() wrote nothing
+    job = threading.Thread(target=engine._on_render_end)  # the handler, as the job calls it
+    job.start()
+    job.join()
+    assert "fenestra_lux" not in grid.data.attributes  # queued, not written
+    assert not engine._ready.empty()
+    assert engine._lux_timer() == engine.LUX_TIMER_INTERVAL  # what Blender's timer runs
+    assert engine._ready.empty()
+    lux = np.empty(len(grid.data.polygons), dtype=np.float32)
+    grid.data.attributes["fenestra_lux"].data.foreach_get("value", lux)
+    direct, camera, sensors = scenes.build_fx()
+    np.testing.assert_allclose(lux, render(direct, camera, sensors, passes=2).illuminance(),
+                               rtol=1e-6)
 
 
 def test_sensor_csv(empty_file, tmp_path):

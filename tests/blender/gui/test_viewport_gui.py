@@ -29,11 +29,9 @@ ARTIFACTS = ROOT / "tests" / "artifacts" / "gui"
 def make_blend(path):
     """The daylit room of scenes.py, set up for a quick viewport, with a sensor result."""
     import bpy
-    from fenestra.engine import flush_pending_lux
     bpy.ops.wm.read_homefile(use_empty=True)
     scene = scenes.build_blender(passes=2, rays_per_pass=1 << 14, threads=0)
-    bpy.ops.render.render()  # fills the sensor grid's fenestra_lux
-    flush_pending_lux()
+    bpy.ops.render.render()  # fills the sensor grid's fenestra_lux (main thread: at once)
     s = scene.fenestra
     s.emission = "portal"  # the tagged window
     s.viewport_pixel_size = "4"
