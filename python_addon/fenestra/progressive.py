@@ -113,19 +113,26 @@ def auto_exposure(luminance: np.ndarray, blocks: int = 32) -> float:
 
 
 def relative_noise(luminance: np.ndarray, error: np.ndarray) -> float:
-    """RMS of the per-pixel standard errors over the mean luminance: the typical relative noise
-    of one pixel (nan for a black image)."""
-    lum = np.asarray(luminance, dtype=np.float64)
-    err = np.asarray(error, dtype=np.float64)
-    mean = lum.mean() if lum.size else 0.0
-    if not mean > 0:
+    """The relative standard error of a typical lit pixel: the median of error / luminance over
+    the pixels with a positive luminance (nan when none is lit).
+
+    The median, because a light tracer's image always has a few pixels (fireflies, the sun disc
+    seen through a window) whose error dwarfs the rest: an RMS is whatever those few pixels are
+    (headers read "noise 470%" on clean images), and a trimmed RMS only moves the problem to the
+    choice of how much to trim. The median ignores up to half the pixels being outliers, does not
+    depend on the exposure, and for a pixel reached by n rays of similar weight is about
+    1/sqrt(n), so it falls as 1/sqrt(passes). Unlit pixels have no estimate and are left out."""
+    lum = np.asarray(luminance, dtype=np.float64).ravel()
+    err = np.asarray(error, dtype=np.float64).ravel()
+    lit = (lum > 0) & np.isfinite(lum) & np.isfinite(err)
+    if not lit.any():
         return float("nan")
-    return float(np.sqrt((err ** 2).mean()) / mean)
+    return float(np.median(err[lit] / lum[lit]))
 
 
 def format_stats(stats: dict, noise: float) -> str:
     """One line for Blender's header: pass, rays/s, noise, useful fraction."""
     rps = stats.get("rays_per_second", 0.0)
-    noise_text = "n/a" if not np.isfinite(noise) else f"{100 * noise:.2g}%"
+    noise_text = "n/a" if not np.isfinite(noise) else f"{100 * noise:.1f}%"
     return (f"Pass {stats.get('passes', 0)} | {rps / 1e6:.2f} M rays/s | noise {noise_text} | "
             f"useful {stats.get('useful_fraction', 0.0):.3f}")
