@@ -180,13 +180,15 @@ class FenestraRenderEngine(ViewportMixin, bpy.types.RenderEngine):
             self.update_result(result)
             self.update_stats("", format_stats(stats, noise))
 
-        outcome = run_progressive(session, budget, self.test_break, publish)
-        if outcome.status == "error":
-            self.report({"ERROR"}, f"Fenestra: {outcome.error}")
-        stats = session.stats()
-        for message in stats.get("warnings", []):
-            self.report({"WARNING"}, f"Fenestra: {message}")
-        self.end_result(result)
+        try:  # whatever happens (publish raising), the worker is stopped and the result ended
+            outcome = run_progressive(session, budget, self.test_break, publish)
+            if outcome.status == "error":
+                self.report({"ERROR"}, f"Fenestra: {outcome.error}")
+            stats = session.stats()
+            for message in stats.get("warnings", []):
+                self.report({"WARNING"}, f"Fenestra: {message}")
+        finally:
+            self.end_result(result)
         if outcome.status == "cancelled":
             print(f"Fenestra: cancelled after {stats['passes']} passes "
                   f"({outcome.cancel_latency:.3f} s to stop)", flush=True)

@@ -47,13 +47,19 @@ class Outcome:
     warnings: list = field(default_factory=list)
 
 
+STOP_TIMEOUT = 2.0  # seconds to wait for a cancelled worker when the host loop fails
+
+
 def run_progressive(session, budget: Budget, test_break: Callable[[], bool],
                     on_update: Callable[[], None], poll: float = 0.05,
                     update_interval: float = 1.0) -> Outcome:
     """Runs `session` within `budget` in a worker thread. Every `poll` seconds calls
     `test_break()`; when it is true, cancels the session and waits for the worker (the core
     returns within a fraction of a second). Calls `on_update()` about every `update_interval`
-    seconds while running, and once at the end (also after a cancel or an error)."""
+    seconds while running, and once at the end (also after a cancel or an error).
+
+    If `test_break` or `on_update` raises, the session is cancelled and the worker joined (at
+    most STOP_TIMEOUT seconds) before the exception propagates: no render goes on unseen."""
     seconds, passes = budget.resolved()
     failure: list[BaseException] = []
 
@@ -68,26 +74,31 @@ def run_progressive(session, budget: Budget, test_break: Callable[[], bool],
     worker.start()
     outcome = Outcome("done")
     last_update = start
-    while worker.is_alive():
-        worker.join(poll)
-        if not worker.is_alive():
-            break
-        if test_break():
-            broke = time.monotonic()
+    try:
+        while worker.is_alive():
+            worker.join(poll)
+            if not worker.is_alive():
+                break
+            if test_break():
+                broke = time.monotonic()
+                session.cancel()
+                worker.join()
+                outcome.status = "cancelled"
+                outcome.cancel_latency = time.monotonic() - broke
+                break
+            now = time.monotonic()
+            if now - last_update >= update_interval:
+                last_update = now
+                on_update()
+                outcome.updates += 1
+        if failure:
+            outcome.status, outcome.error = "error", failure[0]
+        on_update()
+        outcome.updates += 1
+    finally:
+        if worker.is_alive():  # the host loop raised
             session.cancel()
-            worker.join()
-            outcome.status = "cancelled"
-            outcome.cancel_latency = time.monotonic() - broke
-            break
-        now = time.monotonic()
-        if now - last_update >= update_interval:
-            last_update = now
-            on_update()
-            outcome.updates += 1
-    if failure:
-        outcome.status, outcome.error = "error", failure[0]
-    on_update()
-    outcome.updates += 1
+            worker.join(STOP_TIMEOUT)
     outcome.seconds = time.monotonic() - start
     return outcome
 

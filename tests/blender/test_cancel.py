@@ -4,6 +4,7 @@ flag, which RenderEngine.test_break() reports)."""
 import os
 import signal
 import subprocess
+import threading
 import time
 
 import pytest
@@ -54,6 +55,31 @@ def test_errors_in_the_worker_are_returned():
 
     outcome = run_progressive(Broken(), Budget(passes=1), lambda: False, lambda: None)
     assert outcome.status == "error" and str(outcome.error) == "boom"
+
+
+@pytest.mark.parametrize("failing", ["on_update", "test_break"])
+def test_a_failing_host_callback_stops_the_worker(failing):
+    """If the host's callback raises (writing the render result, say), the session is cancelled
+    and its worker joined before the error propagates: no render goes on unseen."""
+    direct, camera, sensors = scenes.build_fx()
+    session = fx.Session(direct, camera=camera, sensors=sensors, threads=2, rays_per_pass=1 << 14)
+    start = time.monotonic()
+
+    def fail_later():
+        if time.monotonic() - start > 0.3:
+            raise ValueError("host failed")
+        return False
+
+    callbacks = {"on_update": (lambda: False, fail_later), "test_break": (fail_later, lambda: None)}
+    test_break, on_update = callbacks[failing]
+    with pytest.raises(ValueError, match="host failed"):
+        run_progressive(session, Budget(seconds=60.0), test_break, on_update, update_interval=0.1)
+    # cancel returns within milliseconds; the bound leaves a loaded machine seconds of slack
+    assert time.monotonic() - start < 0.3 + 5.0
+    assert not any(t.name == "fenestra-session" for t in threading.enumerate())
+    passes = session.stats()["passes"]
+    time.sleep(0.2)
+    assert session.stats()["passes"] == passes  # stopped, not running in the background
 
 
 def test_ctrl_c_cancels_final_render(addon, tmp_path, user_scripts):

@@ -3,6 +3,7 @@ final render in this process (passes, sensors → fenestra_lux, CSV); errors fro
 reported, not raised."""
 import csv
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -104,6 +105,33 @@ def test_lux_of_a_render_job_is_written_by_the_main_thread_timer(empty_file):
     direct, camera, sensors = scenes.build_fx()
     np.testing.assert_allclose(lux, render(direct, camera, sensors, passes=2).illuminance(),
                                rtol=1e-6)
+
+
+def test_engine_render_ends_the_result_when_publishing_fails(empty_file, monkeypatch, tmp_path):
+    """A bug while publishing a pass: the worker is stopped and the result still ended, so the
+    pass written before the error is the render (without end_result Blender has no Render
+    Result to save); the exception then reaches Blender, which prints it."""
+    import bpy
+    from exr import read_exr
+    from fenestra import engine
+    scene = scenes.build_blender(empty_file, passes=0)
+    scene.fenestra.time_limit = 60.0
+    write_result = engine.FenestraRenderEngine._write_result
+
+    def broken(*args):
+        write_result(*args)
+        raise RuntimeError("cannot publish")
+
+    monkeypatch.setattr(engine.FenestraRenderEngine, "_write_result", staticmethod(broken))
+    start = time.monotonic()
+    bpy.ops.render.render()
+    assert time.monotonic() - start < 30.0  # not the 60 s budget (a loaded machine: slack)
+    assert not any(t.name == "fenestra-session" for t in threading.enumerate())
+    settings = scene.render.image_settings
+    settings.file_format, settings.exr_codec = "OPEN_EXR_MULTILAYER", "NONE"
+    path = tmp_path / "result.exr"
+    bpy.data.images["Render Result"].save_render(str(path))
+    assert read_exr(path)["ViewLayer.Luminance.X"].mean() > 0
 
 
 def test_sensor_csv(empty_file, tmp_path):
