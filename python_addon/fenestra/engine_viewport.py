@@ -158,15 +158,30 @@ def display_pixels(snapshot, settings) -> tuple[np.ndarray, str]:
     return snapshot.rgb * np.float32(exposure), ""
 
 
+HALF_MAX = 65504.0  # the largest finite half float
+
+
+def texture_rgba(rgb: np.ndarray) -> np.ndarray:
+    """(H, W, 3) pixels, row 0 at the top -> (H, W, 4) float32 for an RGBA16F texture: bottom
+    row first, opaque, within the half-float range. Exposed sun-disc pixels pass 65504 and would
+    become inf (then NaN in the view transform); any view transform shows them white long
+    before, so clamping changes nothing visible. Half floats halve the upload, as Cycles'
+    viewport does."""
+    h, w, _ = rgb.shape
+    pixels = np.empty((h, w, 4), dtype=np.float32)
+    pixels[..., :3] = np.clip(np.nan_to_num(rgb[::-1], nan=0.0, posinf=HALF_MAX,
+                                            neginf=-HALF_MAX), -HALF_MAX, HALF_MAX)
+    pixels[..., 3] = 1.0
+    return pixels
+
+
 class _Texture:
     """The last uploaded image (a GPU texture) and where it goes in the region."""
 
     def __init__(self, rgb: np.ndarray, frame, key):
         import gpu
         h, w, _ = rgb.shape
-        pixels = np.empty((h, w, 4), dtype=np.float32)
-        pixels[..., :3] = rgb[::-1]  # bottom row first
-        pixels[..., 3] = 1.0
+        pixels = texture_rgba(rgb)
         buffer = gpu.types.Buffer("FLOAT", pixels.size)
         np.frombuffer(buffer, dtype=np.float32)[:] = pixels.ravel()
         self.texture = gpu.types.GPUTexture((w, h), format="RGBA16F", data=buffer)

@@ -139,6 +139,22 @@ def test_view_frame_of_the_camera_matches_the_final_render_camera(empty_file):
     assert np.dot(frame.up, final.up) == pytest.approx(1.0, abs=1e-6)
 
 
+def test_texture_pixels_stay_within_half_float():
+    """The viewport's RGBA16F texture: exposed sun-disc pixels (and any inf or NaN) must not
+    become inf on upload."""
+    from fenestra.engine_viewport import HALF_MAX, texture_rgba
+    rgb = np.full((2, 3, 3), 0.5, dtype=np.float32)
+    rgb[0, 0] = 2e5  # a sun-disc pixel after exposure
+    rgb[0, 1], rgb[0, 2] = np.inf, np.nan
+    pixels = texture_rgba(rgb)
+    assert pixels.shape == (2, 3, 4) and pixels.dtype == np.float32
+    assert np.isfinite(pixels.astype(np.float16)).all()
+    top = pixels[1]  # bottom row first
+    assert (top[0, :3] == HALF_MAX).all() and (top[1, :3] == HALF_MAX).all()
+    assert (top[2, :3] == 0).all()
+    assert (pixels[0, :, :3] == 0.5).all() and (pixels[..., 3] == 1).all()
+
+
 # -- the background render --------------------------------------------------------------------
 
 def _frame(x=2.0, scale=0.25):
