@@ -142,8 +142,12 @@ def relative_noise(luminance: np.ndarray, error: np.ndarray) -> float:
 
 
 def format_stats(stats: dict, noise: float) -> str:
-    """One line for Blender's header: pass, rays/s, noise, useful fraction."""
+    """One line for Blender's header: pass, rays/s, noise, and the useful fraction of the
+    latest pass (it rises as adaptive emission learns, which the cumulative one, after it,
+    shows only slowly). .3g: real scenes have fractions of 0.001 and below."""
     rps = stats.get("rays_per_second", 0.0)
     noise_text = "n/a" if not np.isfinite(noise) else f"{100 * noise:.1f}%"
+    overall = stats.get("useful_fraction", 0.0)
+    per_pass = stats.get("useful_fraction_per_pass") or [overall]
     return (f"Pass {stats.get('passes', 0)} | {rps / 1e6:.2f} M rays/s | noise {noise_text} | "
-            f"useful {stats.get('useful_fraction', 0.0):.3f}")
+            f"useful {per_pass[-1]:.3g} (overall {overall:.3g})")

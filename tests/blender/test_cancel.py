@@ -13,6 +13,7 @@ import fenestra as fx
 import scenes
 from conftest import blender_binary
 from fenestra.progressive import Budget, run_progressive
+from test_progressive import HEADER
 
 pytestmark = pytest.mark.blender
 
@@ -93,7 +94,7 @@ def test_ctrl_c_cancels_final_render(addon, tmp_path, user_scripts):
     try:
         for line in proc.stdout:
             lines.append(line)
-            if sent is None and "Pass " in line and "rays/s" in line:
+            if sent is None and HEADER.search(line):
                 time.sleep(0.3)
                 sent = time.monotonic()
                 proc.send_signal(signal.SIGINT)

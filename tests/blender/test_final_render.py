@@ -9,6 +9,7 @@ import scenes
 from conftest import run_blender
 from exr import read_exr
 from fenestra.progressive import auto_exposure
+from test_progressive import HEADER
 
 pytestmark = pytest.mark.blender
 
@@ -69,7 +70,10 @@ def test_final_render_exr_is_absolute(addon, tmp_path, user_scripts):
     assert 1.0 < mean_a < 1e5  # cd/m², not a display value
 
     # The top of the image is north (the camera looks down with +y up): rows are not flipped.
-    assert "Pass " in run.stdout and "rays/s" in run.stdout and "useful" in run.stdout
+
+    # The header line (update_stats): pass, rays/s, noise, useful fraction of the last pass.
+    passes = [int(m[1]) for m in HEADER.finditer(run.stdout)]
+    assert passes and passes[-1] == PASSES, run.stdout
 
 
 def test_auto_exposure(addon, tmp_path, user_scripts):

@@ -1,5 +1,7 @@
-"""The header's statistics (progressive.py, no Blender needed): the noise figure and its
-format."""
+"""The header's statistics (progressive.py, no Blender needed): the noise figure and the
+line's format."""
+import re
+
 import numpy as np
 import pytest
 
@@ -38,3 +40,19 @@ def test_noise_is_printed_with_fixed_decimals():
     assert "noise 0.4%" in format_stats(stats, 0.0043)
     assert "noise n/a" in format_stats(stats, float("nan"))
     assert "e+" not in format_stats(stats, 2.2) and "e-" not in format_stats(stats, 0.0043)
+
+
+# The header line, for the tests that read it (also the final render's and the GUI test's).
+HEADER = re.compile(r"Pass (\d+) \| ([\d.]+) M rays/s \| noise (n/a|\d+\.\d%) \| "
+                    r"useful ([\d.e+-]+) \(overall ([\d.e+-]+)\)")
+
+
+def test_useful_fraction_is_the_latest_pass():
+    stats = {"passes": 3, "rays_per_second": 1.4e6, "useful_fraction": 0.000228,
+             "useful_fraction_per_pass": [0.000244, 0.000244, 0.000195]}
+    line = format_stats(stats, 0.5)
+    assert line == "Pass 3 | 1.40 M rays/s | noise 50.0% | useful 0.000195 (overall 0.000228)"
+    match = HEADER.fullmatch(line)
+    assert match and float(match[4]) == 0.000195 and float(match[5]) == 0.000228
+    # no pass yet: the cumulative value stands in
+    assert format_stats({"useful_fraction": 0.0}, float("nan")).endswith("useful 0 (overall 0)")

@@ -18,6 +18,7 @@ import pytest
 
 import scenes
 from conftest import ROOT, blender_binary
+from test_progressive import HEADER
 
 pytestmark = [pytest.mark.blender,
               pytest.mark.skipif(shutil.which("xvfb-run") is None, reason="needs xvfb-run")]
@@ -88,8 +89,7 @@ def test_rendered_viewport_under_xvfb(addon, user_scripts):
 
     early, late = info["shots"]["early"], info["shots"]["late"]
     assert late["passes"] >= 4 * early["passes"] > 0
-    assert info["status_text"].startswith("Pass ")  # the header: pass, rays/s, noise, useful
-    assert "rays/s" in info["status_text"] and "useful" in info["status_text"]
+    assert HEADER.match(info["status_text"]), info["status_text"]  # pass, rays/s, noise, useful
     assert info["teardown_seconds"] < 2.0
 
     images = {name: load_png(ARTIFACTS / f"{name}.png") for name in ("early", "late")}
