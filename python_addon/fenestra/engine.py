@@ -153,6 +153,8 @@ class FenestraRenderEngine(ViewportMixin, bpy.types.RenderEngine):
             return
         for message in exported.warnings:
             self.report({"WARNING"}, f"Fenestra: {message}")
+        if self._cancelled_before("the export"):
+            return
         if scene.render.use_border:
             self.report({"WARNING"}, "Fenestra: render region (border) is ignored")
 
@@ -162,6 +164,8 @@ class FenestraRenderEngine(ViewportMixin, bpy.types.RenderEngine):
                                     sensors=exported.sensors, **session_options(settings))
         except (ValueError, RuntimeError) as error:
             self.report({"ERROR"}, f"Fenestra: {error}")
+            return
+        if self._cancelled_before("the scene build"):
             return
 
         width, height = session.width, session.height
@@ -198,6 +202,14 @@ class FenestraRenderEngine(ViewportMixin, bpy.types.RenderEngine):
             with _rendered_lock:
                 for group in exported.sensor_groups:
                     _rendered[group.object_name] = lux[group.start:group.start + group.count]
+
+    def _cancelled_before(self, step: str) -> bool:
+        """Esc during the export or the scene build (BVH) is seen only once that step ends:
+        neither can be interrupted. Then the render ends here, with no result."""
+        if not self.test_break():
+            return False
+        print(f"Fenestra: cancelled during {step}, before the first pass", flush=True)
+        return True
 
     @staticmethod
     def _write_result(result, session, settings) -> float:

@@ -1,6 +1,7 @@
 """Cancelling a render: the session stops within 0.5 s of the break, in the progressive loop
 the engine uses and in a real `-f 1` render interrupted by Ctrl-C (SIGINT sets Blender's break
-flag, which RenderEngine.test_break() reports)."""
+flag, which RenderEngine.test_break() reports); a break during the export or the scene build
+ends the render when that step returns; a failing host callback stops the worker."""
 import os
 import signal
 import subprocess
@@ -112,3 +113,40 @@ def test_ctrl_c_cancels_final_render(addon, tmp_path, user_scripts):
     latency = float(lines[-1].split("(")[1].split(" s")[0])
     assert latency < 0.5, lines[-1]
     assert stopped - sent < 1.5, "".join(lines)  # includes the 50 ms break polling and I/O
+
+
+# Sends Blender SIGINT (which sets its break flag, as Esc does) from inside one step of a
+# render: the export, or the Session constructor (the scene build).
+BREAK_DURING = """
+import os, signal, types
+from fenestra import engine
+
+def breaking(step):
+    def call(*args, **kwargs):
+        out = step(*args, **kwargs)
+        os.kill(os.getpid(), signal.SIGINT)
+        return out
+    return call
+
+if {stage!r} == "export":
+    engine.export_depsgraph = breaking(engine.export_depsgraph)
+else:
+    engine._core = types.SimpleNamespace(Session=breaking(engine._core.Session))
+"""
+
+
+@pytest.mark.parametrize("stage,step", [("export", "the export"),
+                                        ("session", "the scene build")])
+def test_break_during_export_or_build_ends_cleanly(addon, tmp_path, user_scripts, stage, step):
+    """Esc while the scene is exported or built (neither can be interrupted) is honoured as
+    soon as that step returns: no pass, no traceback."""
+    from conftest import run_blender
+    from test_final_render import make_blend
+    blend = make_blend(tmp_path, passes=0, time_limit=60.0)
+    run = run_blender(["-b", str(blend), "--addons", "fenestra",
+                       "--python-expr", BREAK_DURING.format(stage=stage),
+                       "-E", "FENESTRA", "-f", "1"], user_scripts)
+    assert f"Fenestra: cancelled during {step}, before the first pass" in run.stdout, \
+        run.stdout + run.stderr
+    assert "Traceback" not in run.stdout + run.stderr, run.stdout + run.stderr
+    assert not HEADER.search(run.stdout)  # no pass was run
