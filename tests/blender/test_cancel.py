@@ -24,13 +24,21 @@ def test_progressive_loop_cancels_quickly():
     session = fx.Session(direct, camera=camera, sensors=sensors, threads=2,
                          rays_per_pass=1 << 18)
     start = time.monotonic()
+    broke = []
     updates = []
-    outcome = run_progressive(session, Budget(seconds=60.0), lambda: time.monotonic() - start > 1.5,
+
+    def test_break():
+        if time.monotonic() - start > 1.5:
+            broke.append(time.monotonic())
+        return bool(broke)
+
+    outcome = run_progressive(session, Budget(seconds=60.0), test_break,
                               lambda: updates.append(session.stats()["passes"]),
                               update_interval=0.5)
     assert outcome.status == "cancelled"
+    # The requirement, from the break to run_progressive's return (the last update included).
     assert outcome.cancel_latency < 0.5, outcome.cancel_latency
-    assert time.monotonic() - start < 2.5
+    assert time.monotonic() - broke[0] < 0.5
     assert len(updates) >= 3  # about every update_interval, and once at the end
     assert session.stats()["passes"] > 0  # completed passes are kept
 
@@ -40,9 +48,16 @@ def test_budgets():
     session = fx.Session(direct, camera=camera, sensors=sensors, threads=2, rays_per_pass=1 << 12)
     outcome = run_progressive(session, Budget(seconds=0, passes=3), lambda: False, lambda: None)
     assert outcome.status == "done" and session.stats()["passes"] == 3
+    before = session.stats()["seconds"]
     start = time.monotonic()
     outcome = run_progressive(session, Budget(seconds=1.0, passes=0), lambda: False, lambda: None)
-    assert 0.9 < time.monotonic() - start < 1.6
+    elapsed = time.monotonic() - start
+    run_seconds = session.stats()["seconds"] - before  # the core's clock: the same monotonic one
+    assert outcome.status == "done"
+    assert 1.0 - 1e-9 <= run_seconds <= elapsed  # the budget is used in full, never less
+    # and ends as promptly as a cancel (the pass under way is abandoned at the deadline; the
+    # host loop polls every 50 ms): the same 0.5 s, however loaded the machine
+    assert elapsed < 1.0 + 0.5, elapsed
     assert Budget().resolved() == (None, 16)
     assert Budget(2.0, 10).progress(1.0, 2) == 0.5
 
@@ -57,6 +72,22 @@ def test_errors_in_the_worker_are_returned():
 
     outcome = run_progressive(Broken(), Budget(passes=1), lambda: False, lambda: None)
     assert outcome.status == "error" and str(outcome.error) == "boom"
+
+
+# Prints when the engine's progressive loop has returned (the worker ended), on the monotonic
+# clock, which on Linux is the same in every process.
+STOP_TIME = """
+import time
+from fenestra import engine
+
+def timed(*args, _run=engine.run_progressive, **kwargs):
+    try:
+        return _run(*args, **kwargs)
+    finally:
+        print(f"fenestra-test: stopped at {time.monotonic():.6f}", flush=True)
+
+engine.run_progressive = timed
+"""
 
 
 @pytest.mark.parametrize("failing", ["on_update", "test_break"])
@@ -88,9 +119,9 @@ def test_ctrl_c_cancels_final_render(addon, tmp_path, user_scripts):
     from test_final_render import make_blend
     blend = make_blend(tmp_path, passes=0, time_limit=60.0)
     env = dict(os.environ, BLENDER_USER_SCRIPTS=str(user_scripts), PYTHONUNBUFFERED="1")
-    proc = subprocess.Popen([blender_binary(), "-b", str(blend), "--addons", "fenestra", "-E",
-                             "FENESTRA", "-f", "1"], env=env, stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True, bufsize=1)
+    proc = subprocess.Popen([blender_binary(), "-b", str(blend), "--addons", "fenestra",
+                             "--python-expr", STOP_TIME, "-E", "FENESTRA", "-f", "1"], env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, bufsize=1)
     lines, sent = [], None
     try:
         for line in proc.stdout:
@@ -100,7 +131,6 @@ def test_ctrl_c_cancels_final_render(addon, tmp_path, user_scripts):
                 sent = time.monotonic()
                 proc.send_signal(signal.SIGINT)
             if "Fenestra: cancelled" in line:
-                stopped = time.monotonic()
                 break
         else:
             pytest.fail("render was not cancelled:\n" + "".join(lines))
@@ -112,7 +142,11 @@ def test_ctrl_c_cancels_final_render(addon, tmp_path, user_scripts):
     assert "Traceback" not in rest, rest
     latency = float(lines[-1].split("(")[1].split(" s")[0])
     assert latency < 0.5, lines[-1]
-    assert stopped - sent < 1.5, "".join(lines)  # includes the 50 ms break polling and I/O
+    # From the signal to the worker's end, the break polling included: the requirement, on
+    # the system-wide monotonic clock both processes read (the pipe's delays do not count).
+    output = "".join(lines) + rest
+    stopped = float(output.split("fenestra-test: stopped at ")[1].split()[0])
+    assert stopped - sent < 0.5, output
 
 
 # Sends Blender SIGINT (which sets its break flag, as Esc does) from inside one step of a

@@ -180,19 +180,17 @@ def test_render_runs_restarts_and_stops():
     scene, _camera, _sensors = scenes.build_fx()
     render = ViewportRender(OPTIONS)
     before = {t.name for t in threading.enumerate()}
-    start = time.monotonic()
-    render.rebuild(scene, _frame())
-    assert time.monotonic() - start < 0.1, "rebuild must not wait for the BVH"
+    render.rebuild(scene, _frame())  # does not wait: test_rebuild_does_not_wait_for_the_build
     assert _wait(lambda: render.snapshot() is not None and render.snapshot().stats["passes"] >= 3)
     snapshot = render.snapshot()
     assert snapshot.rgb.shape == (30, 40, 3) and snapshot.frame == _frame()
     assert snapshot.luminance.max() > 0
 
-    # a new view: restarted with the new camera, the main thread does not wait
+    # a new view: restarted with the new camera (without waiting for the pass under way:
+    # test_set_view_does_not_wait_for_the_pass)
     moved = _frame(x=2.5)
     start = time.monotonic()
     render.set_view(moved)
-    assert time.monotonic() - start < 0.05
     assert _wait(lambda: render.snapshot().frame == moved)
     # Restarted, not continued: the session's clock began at the view change.
     assert render.snapshot().stats["seconds"] <= time.monotonic() - start + 0.05
@@ -209,6 +207,87 @@ def test_render_runs_restarts_and_stops():
     assert time.monotonic() - start < 0.5
     assert render.state == "stopped"
     assert {t.name for t in threading.enumerate()} == before
+
+
+# "Does not wait" as an ordering, not a time bound (a loaded 2-core machine can stall any
+# thread for tens of milliseconds): the step waited for is held open until the test ends it,
+# or for HOLD seconds, so a call that waited would return only after HOLD.
+HOLD = 10.0
+
+
+def test_rebuild_does_not_wait_for_the_build(monkeypatch):
+    """The Session (BVH) is built in the worker: rebuild() returns while the constructor is
+    still running."""
+    from fenestra import _core
+    from fenestra.viewport import ViewportRender
+    entered, release = threading.Event(), threading.Event()
+    build = _core.Session
+
+    def held_build(*args, **kwargs):
+        entered.set()
+        release.wait(HOLD)
+        return build(*args, **kwargs)
+
+    monkeypatch.setattr(_core, "Session", held_build)
+    scene, _camera, _sensors = scenes.build_fx()
+    render = ViewportRender(OPTIONS)
+    try:
+        render.rebuild(scene, _frame())
+        assert not release.is_set() and render.state == "building"
+        assert render.snapshot() is None
+        assert entered.wait(HOLD)  # the worker is in the constructor
+        release.set()
+        assert _wait(lambda: render.snapshot() is not None
+                     and render.snapshot().stats["passes"] > 0)
+    finally:
+        release.set()
+        render.stop()
+
+
+class _EndlessPasses:
+    """A session whose passes last until cancelled (or HOLD seconds)."""
+
+    def __init__(self, session):
+        self._session = session
+        self.running, self.cancelled = threading.Event(), threading.Event()
+
+    def run(self, passes=None, seconds=None):
+        self.running.set()
+        self.cancelled.wait(HOLD)
+        self.cancelled.clear()
+
+    def cancel(self):
+        self.cancelled.set()
+
+    def __getattr__(self, name):
+        return getattr(self._session, name)
+
+
+def test_set_view_does_not_wait_for_the_pass(monkeypatch):
+    """A new view cancels the pass under way rather than waiting for it, and the worker then
+    restarts the session with the new camera."""
+    from fenestra import _core
+    from fenestra.viewport import ViewportRender
+    sessions = []
+    build = _core.Session
+
+    def endless(*args, **kwargs):
+        sessions.append(_EndlessPasses(build(*args, **kwargs)))
+        return sessions[-1]
+
+    monkeypatch.setattr(_core, "Session", endless)
+    scene, _camera, _sensors = scenes.build_fx()
+    render = ViewportRender(OPTIONS)
+    try:
+        render.rebuild(scene, _frame())
+        assert _wait(lambda: sessions and sessions[0].running.is_set())
+        moved = _frame(x=2.5)
+        start = time.monotonic()
+        render.set_view(moved)
+        assert time.monotonic() - start < HOLD / 2  # returned, not after the pass
+        assert _wait(lambda: render.snapshot().frame == moved)
+    finally:
+        render.stop()
 
 
 def test_render_matches_a_direct_session():

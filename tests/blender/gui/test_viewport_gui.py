@@ -1,7 +1,7 @@
 """Rendered shading in Blender's real window, under Xvfb (software OpenGL): a small daylit room
 with a tagged window, seen from inside toward the window. Three screenshots (kept in
-tests/artifacts/gui/): an early one after a few passes, a late one after six times as many, and
-one after switching the display to Ray Entries. Checks: the render is not blank, the tag
+tests/artifacts/gui/): an early one after a few passes, a late one when the render has finished
+six times as many, and one after switching the display to Ray Entries. Checks: the render is not blank, the tag
 overlay tints the window pane blue, the late image is less noisy than the early one, the
 switch keeps the session and draws the heat map in its own colours, and leaving Rendered
 shading stops the render thread.
@@ -128,14 +128,17 @@ def test_rendered_viewport_under_xvfb(addon, user_scripts):
 
 def check_entries_shot(info, region):
     """The Ray Entries display: drawn without restarting the render, and showing the heat map
-    the driver saved (a pass or so later) in its own colours, under the Standard view
-    transform: compared in blocks of 8 x 8 film pixels (32 x 32 screen pixels) away from the
-    header text and the camera's outline, so that neither texture filtering nor the noise
-    between neighbouring pixels counts. The room has both ends of the scale: the sun patch
+    the driver saved in its own colours, under the Standard view transform. The render had
+    finished (the viewport pass limit), so the map drawn and the map saved are of one pass:
+    the 99th-percentile scale cannot move between them. Compared in blocks of 8 x 8 film
+    pixels (32 x 32 screen pixels) away from the header text and the camera's outline, so that
+    neither texture filtering nor the noise between neighbouring pixels counts. The room has both ends of the scale: the sun patch
     and the south wall, where daylight, which comes in going north, never lands first."""
     shot = info["shots"]["entries"]
     assert info["same_session"]
-    assert shot["passes"] >= info["shots"]["late"]["passes"]  # went on, did not start over
+    assert shot["passes"] == info["shots"]["late"]["passes"]  # the same session, done
+    serials = info["entries_serials"]
+    assert serials["state"] == "done" and serials["drawn"] == serials["saved"], serials
     assert "ray entries:" in info["entries_status_text"]
     assert "% of rays land in view" in info["entries_status_text"]
     image = load_png(ARTIFACTS / "entries.png")  # row 0 at the bottom

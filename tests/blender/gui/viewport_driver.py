@@ -4,14 +4,16 @@
 
 Maximises the 3D view, looks from inside the room at the south wall with its tagged window,
 switches to Rendered shading (engine FENESTRA), and takes two window screenshots: an early one
-once the viewport render has a few passes, a late one several times as many passes later.
-Then switches the display to Ray Entries (with the Standard view transform, under which it
-shows its colours exactly, and the Fenestra overlays hidden, so all of it can be compared) and
-takes a third once the heat map is drawn.
+once the viewport render has a few passes, a late one when it has finished several times as
+many (the viewport pass limit, set after the early shot, ends it there). Then switches the
+display to Ray Entries (with the Standard view transform, under which it shows its colours
+exactly, and the Fenestra overlays hidden, so all of it can be compared) and takes a third once
+the heat map is drawn: of the same, finished pass, so the shot and the saved map are one image.
 Writes OUT_DIR/early.png, OUT_DIR/late.png, OUT_DIR/entries.png, OUT_DIR/entries_map.npy (the
 heat map's sRGB colours per film pixel) and OUT_DIR/info.json (the passes at each shot, the 3D
 view's region in window pixels, the window pane's corners projected into it, the header texts,
-whether the switch kept the session, the film's rectangle in the region), then quits. Any
+whether the switch kept the session, the film's rectangle in the region, the serials of the
+pass drawn and of the map saved), then quits. Any
 failure writes info.json with "error" and exits 1.
 """
 import json
@@ -128,9 +130,14 @@ def tick():
                 state["step"] = "draw_early"
         elif step == "draw_early":
             shoot("early")
+            # display only (no restart): the render ends at this many passes
+            bpy.context.scene.fenestra.viewport_pass_limit = \
+                LATE_FACTOR * max(1, info["shots"]["early"]["passes"])
             state["step"] = "late"
         elif step == "late":
-            if passes() >= LATE_FACTOR * max(1, info["shots"]["early"]["passes"]):
+            rs = renders()
+            if rs and rs[0].state == "done" and rs[0].drawn_serial == rs[0].serial:
+                time.sleep(0.3)  # let the redraw of the last pass land
                 state["step"] = "draw_late"
         elif step == "draw_late":
             shoot("late")
@@ -153,12 +160,14 @@ def tick():
             rs = renders()
             info["entries_status_text"] = rs[0].status_text
             info["same_session"] = rs[0]._session is state["session"]
-            # what the heat map should look like (a pass or so later) and where it was drawn
+            # the heat map of the pass drawn (the render is done: no pass since), and where
             import numpy as np
             from fenestra.entry_map import entry_map
             snapshot = rs[0].snapshot()
             np.save(OUT / "entries_map.npy", entry_map(snapshot.entries).rgb)
             info["entries_rect"] = list(snapshot.frame.rect)
+            info["entries_serials"] = {"drawn": rs[0].drawn_serial, "saved": snapshot.serial,
+                                       "state": rs[0].state}
             # tear down: leave Rendered shading; the render must stop
             _w, area, _r = view3d()
             area.spaces.active.shading.type = "SOLID"
