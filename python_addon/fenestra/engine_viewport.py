@@ -2,7 +2,10 @@
 
 view_update (main thread, on depsgraph changes) exports the scene again when something that
 changes the light does (geometry, transforms, materials, lights, world, the Fenestra settings);
-selection, the camera object and sensor grids do not. view_draw (main thread, on every redraw)
+selection, the camera object and sensor grids do not. While a scene is being built (a BVH build
+cannot be cancelled), changes only mark the scene out of date: the export waits until the build
+ends (view_draw, on the redraw that its end triggers), so dragging an object costs one export
+and one build at a time, not one of each per depsgraph update. view_draw (main thread, on every redraw)
 turns the 3D view into a pinhole camera (viewport.view_frame), hands a new scene or a new view to
 the background render (viewport.ViewportRender), and draws its latest image with the `gpu`
 module: linear RGB times the exposure, a scene-linear texture that Blender's view transform
@@ -207,6 +210,7 @@ class ViewportMixin:
                                     settings.viewport_time_limit)
             self._fenestra_viewport = render
             self._fenestra_pending_scene = None
+            self._fenestra_scene_dirty = False  # changed since the last export
             self._fenestra_signature = None
             self._fenestra_texture = None
             self._fenestra_message = ""
@@ -220,8 +224,15 @@ class ViewportMixin:
         changed, self._fenestra_signature = scene_changed(depsgraph, self._fenestra_signature)
         settings = depsgraph.scene.fenestra
         render.set_limits(settings.viewport_pass_limit, settings.viewport_time_limit)
-        if not (first or changed):
+        if first or changed:
+            self._fenestra_scene_dirty = True
+        self._export_when_due(render, depsgraph)
+
+    def _export_when_due(self, render: ViewportRender, depsgraph) -> None:
+        """Exports the scene for the next rebuild if it changed and no build is in flight."""
+        if not self._fenestra_scene_dirty or render.building:
             return
+        self._fenestra_scene_dirty = False
         try:
             exported = export_depsgraph(depsgraph, camera_required=False)
         except (ValueError, RuntimeError, OSError) as error:
@@ -244,6 +255,7 @@ class ViewportMixin:
             self.update_stats("", "Fenestra: orthographic views are not supported; switch to "
                                   "a perspective view (View > Perspective/Orthographic)")
             return
+        self._export_when_due(render, depsgraph)  # a change deferred while a build ran
         if self._fenestra_pending_scene is not None:
             from .engine import session_options
             render.rebuild(self._fenestra_pending_scene, frame, session_options(settings))

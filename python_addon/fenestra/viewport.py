@@ -10,6 +10,10 @@ latest requested view with `Session.restart(camera)`, which keeps the BVH and wh
 strategy learned. A new view or a new scene cancels the pass under way (`Session.cancel()`
 returns within milliseconds), so the main thread never waits for a pass. A new scene starts a
 new worker; the previous one notices its generation is stale and ends after its current step.
+
+A BVH build cannot be cancelled, so builds are coalesced: at most one is in flight, and a scene
+that arrives meanwhile waits as the one pending build (a newer one replaces it). The worker
+that was building drops its stale session and builds the pending scene next.
 """
 from __future__ import annotations
 
@@ -135,6 +139,8 @@ class ViewportRender:
         self._state = "idle"  # idle, building, rendering, done, error, stopped
         self._error: Optional[str] = None
         self._threads: list[threading.Thread] = []
+        self._building = False  # a worker is in the Session constructor
+        self._next_build: Optional[tuple] = None  # (generation, scene, frame) waiting for it
         self.drawn_serial = -1  # set by whoever draws the snapshots
         self.status_text = ""  # the header line last shown for it
 
@@ -153,8 +159,14 @@ class ViewportRender:
             self._state, self._error = "building", None
             self._serial += 1
             self._cond.notify_all()
+            queued = self._building
+            if queued:  # the worker building takes this scene next
+                self._next_build = (generation, scene, frame)
+            self._building = True
         if old is not None:
             old.cancel()
+        if queued:
+            return
         self._threads = [t for t in self._threads if t.is_alive()]
         worker = threading.Thread(target=self._work, args=(generation, scene, frame),
                                   name=f"fenestra-viewport-{generation}", daemon=True)
@@ -170,6 +182,7 @@ class ViewportRender:
             self._generation += 1
             session, self._session = self._session, None
             self._frame = self._pending = self._requested = None
+            self._next_build = None
             self._state, self._error = "error", message
             self._serial += 1
             self._cond.notify_all()
@@ -198,6 +211,11 @@ class ViewportRender:
             self._cond.notify_all()
 
     @property
+    def building(self) -> bool:
+        """Whether a scene is being built (the BVH: it cannot be cancelled)."""
+        return self._building
+
+    @property
     def requested(self) -> Optional[ViewFrame]:
         return self._requested
 
@@ -207,6 +225,7 @@ class ViewportRender:
         with self._cond:
             self._stopped = True
             self._generation += 1
+            self._next_build = None
             session, self._session = self._session, None
             self._state = "stopped"
             self._cond.notify_all()
@@ -261,21 +280,41 @@ class ViewportRender:
             return True
         return False
 
-    def _work(self, generation: int, scene, frame: ViewFrame) -> None:
+    def _build(self, generation: int, scene, frame: ViewFrame):
+        """Builds Sessions until no newer scene waits: (generation, session, frame) of the
+        last one, or None if it failed (the error is shown) or is stale."""
         from . import _core
-        try:
+        while True:
             with self._cond:
-                pending = self._pending
-                self._pending = None
+                pending, self._pending = self._pending, None
             if pending is not None:
                 frame = pending
-            session = _core.Session(scene, camera=frame.camera(), sensors=None, **self.options)
-        except Exception as error:  # reported in the viewport's header, never lost here
+            try:
+                session = _core.Session(scene, camera=frame.camera(), sensors=None,
+                                        **self.options)
+                error = None
+            except Exception as failure:  # reported in the viewport's header, never lost here
+                session, error = None, str(failure)
             with self._cond:
-                if generation == self._generation:
-                    self._state, self._error = "error", str(error)
+                if self._next_build is not None:
+                    generation, scene, frame = self._next_build
+                    self._next_build = None
+                    continue  # this session is stale: build the newer scene
+                self._next_build = None
+                self._building = False
+                if generation != self._generation:
+                    return None
+                if error is not None:
+                    self._state, self._error = "error", error
                     self._serial += 1
+                    return None
+                return generation, session, frame
+
+    def _work(self, generation: int, scene, frame: ViewFrame) -> None:
+        built = self._build(generation, scene, frame)
+        if built is None:
             return
+        generation, session, frame = built
         with self._cond:
             if generation != self._generation:
                 return

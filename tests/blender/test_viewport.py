@@ -244,6 +244,50 @@ def test_rebuild_does_not_wait_for_the_build(monkeypatch):
         render.stop()
 
 
+def _viewport_workers() -> int:
+    return sum(t.name.startswith("fenestra-viewport") for t in threading.enumerate())
+
+
+def test_rebuilds_are_coalesced(monkeypatch):
+    """A BVH build cannot be cancelled: while one is in flight, new scenes replace each other
+    as the one pending build, and the worker builds only the newest after it."""
+    import fenestra as fx
+    from fenestra import _core
+    from fenestra.viewport import ViewportRender
+    release = threading.Event()
+    built = []
+    build = _core.Session
+
+    def held_build(scene, *args, **kwargs):
+        built.append(scene)
+        if len(built) == 1:
+            release.wait(HOLD)
+        return build(scene, *args, **kwargs)
+
+    monkeypatch.setattr(_core, "Session", held_build)
+    scene, _camera, _sensors = scenes.build_fx()
+    dark = fx.Scene()
+    dark.add_mesh(*scenes.rectangle((0, 0, 0), (4, 0, 0), (0, 4, 0)), material=fx.Diffuse(0.5))
+    render = ViewportRender(OPTIONS)
+    try:
+        render.rebuild(scene, _frame())
+        assert _wait(lambda: len(built) == 1) and render.building
+        for _ in range(5):  # a burst of edits while the first scene is being built
+            render.rebuild(scene, _frame())
+        render.rebuild(dark, _frame(x=2.4))
+        assert _viewport_workers() == 1 and render.state == "building"
+        release.set()
+        assert _wait(lambda: render.state == "rendering" and render.snapshot() is not None)
+        assert built == [scene, dark] and not render.building
+        assert render.snapshot().frame == _frame(x=2.4)
+        assert _wait(lambda: render.snapshot().stats["passes"] > 0)
+        assert render.snapshot().luminance.max() == 0  # the dark scene
+    finally:
+        release.set()
+        assert render.stop()
+    assert _viewport_workers() == 0
+
+
 class _EndlessPasses:
     """A session whose passes last until cancelled (or HOLD seconds)."""
 
@@ -405,6 +449,50 @@ def test_scene_changed_filters_updates(empty_file):
         assert check(lambda: table.hide_set(True))
     finally:
         bpy.app.handlers.depsgraph_update_post.remove(handler)
+
+
+def test_edits_during_a_build_export_once_after_it(empty_file, monkeypatch):
+    """view_update exports a changed scene only when no build is in flight; edits meanwhile
+    mark it out of date, and the draw after the build exports it once."""
+    import bpy
+    from fenestra import _core, engine_viewport
+    from fenestra.engine_viewport import ViewportMixin
+    scenes.build_blender(empty_file)
+    exports = []
+    export = engine_viewport.export_depsgraph
+    monkeypatch.setattr(engine_viewport, "export_depsgraph",
+                        lambda *a, **k: exports.append(1) or export(*a, **k))
+    release = threading.Event()
+    build = _core.Session
+    monkeypatch.setattr(_core, "Session",
+                        lambda *a, **k: release.wait(HOLD) and build(*a, **k))
+
+    class Engine(ViewportMixin):  # the viewport half of the engine, without the GPU
+        pass
+
+    view = Engine()
+    handler = lambda _scene, graph: view.view_update(bpy.context, graph)  # noqa: E731
+    bpy.app.handlers.depsgraph_update_post.append(handler)
+    try:
+        view.view_update(bpy.context, bpy.context.evaluated_depsgraph_get())
+        assert len(exports) == 1
+        render = view._vp()
+        render.rebuild(view._fenestra_pending_scene, _frame())  # what view_draw does
+        view._fenestra_pending_scene = None
+        table = bpy.data.objects["table"]
+        for x in (0.1, 0.2, 0.3):  # dragging the table while the BVH is built
+            table.location.x = x
+            bpy.context.view_layer.update()
+        assert len(exports) == 1 and view._fenestra_scene_dirty
+        release.set()
+        assert _wait(lambda: not render.building)
+        view._export_when_due(render, bpy.context.evaluated_depsgraph_get())  # view_draw
+        assert len(exports) == 2 and view._fenestra_pending_scene is not None
+        assert not view._fenestra_scene_dirty
+    finally:
+        bpy.app.handlers.depsgraph_update_post.remove(handler)
+        release.set()
+        view._stop_viewport()
 
 
 # -- the false-colour overlay's data ----------------------------------------------------------
