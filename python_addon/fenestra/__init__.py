@@ -33,7 +33,7 @@ __all__ = ["Scene", "Sky", "Sun", "Camera", "Sensors", "Session", "load_scene",
 
 # Blender add-on modules, registered in this order (unregistered in reverse). They import bpy,
 # so they are imported only when Blender calls register().
-_BLENDER_MODULES = ("properties", "operators", "engine_viewport", "engine", "ui", "overlay")
+_BLENDER_MODULES = ("caches", "properties", "operators", "engine_viewport", "engine", "ui", "overlay")
 _registered: list = []
 
 

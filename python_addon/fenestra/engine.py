@@ -16,7 +16,7 @@ import numpy as np
 
 import bpy
 
-from . import _core
+from . import _core, caches
 from .engine_viewport import ViewportMixin
 from .export import export_depsgraph
 from .progressive import Budget, auto_exposure, format_stats, relative_noise, run_progressive
@@ -64,6 +64,7 @@ def store_lux(object_name: str, lux: np.ndarray) -> str | None:
         attribute = mesh.attributes.new(LUX_ATTRIBUTE, "FLOAT", "FACE")
     attribute.data.foreach_set("value", np.asarray(lux, dtype=np.float32))
     mesh.update()
+    caches.clear_all()  # the false-colour overlay's triangles
     return None
 
 

@@ -9,6 +9,7 @@ import numpy as np
 from bpy.props import EnumProperty, StringProperty
 from bpy_extras.io_utils import ExportHelper
 
+from . import caches
 from .properties import LUX_ATTRIBUTE, PORTAL_ATTRIBUTE, PORTAL_KINDS
 
 KIND_ITEMS = [(ident, name, desc, value) for ident, name, desc, value in PORTAL_KINDS]
@@ -16,11 +17,24 @@ KIND_VALUE = {ident: value for ident, _n, _d, value in PORTAL_KINDS}
 KIND_NAME = {value: name for _i, name, _d, value in PORTAL_KINDS}
 
 
+_counts = caches.new_cache()  # (mesh, edit mode, faces) -> portal_counts: the panel redraws often
+
+
 def portal_counts(obj) -> dict[int, int]:
     """Faces per tag value (0..3) of a mesh object, in Object or Edit Mode."""
-    counts = {value: 0 for value in KIND_NAME}
     if obj is None or obj.type != "MESH":
-        return counts
+        return {value: 0 for value in KIND_NAME}
+    mesh = obj.data
+    editing = obj.mode == "EDIT"
+    faces = len(bmesh.from_edit_mesh(mesh).faces) if editing else len(mesh.polygons)
+    key = (mesh.name_full, editing, faces)
+    if key not in _counts:
+        _counts[key] = _count_tags(obj)
+    return dict(_counts[key])
+
+
+def _count_tags(obj) -> dict[int, int]:
+    counts = {value: 0 for value in KIND_NAME}
     mesh = obj.data
     if obj.mode == "EDIT":
         bm = bmesh.from_edit_mesh(mesh)
@@ -79,6 +93,7 @@ class FENESTRA_OT_tag_faces(bpy.types.Operator):
                     face[layer] = value
                     tagged += 1
             bmesh.update_edit_mesh(mesh, loop_triangles=False, destructive=False)
+        caches.clear_all()  # before the depsgraph reports it: a script may read counts now
         if tagged == 0:
             self.report({"WARNING"}, "No faces selected")
             return {"CANCELLED"}

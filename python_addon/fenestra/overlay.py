@@ -13,6 +13,7 @@ import bmesh
 import bpy
 import numpy as np
 
+from . import caches
 from .false_colour import colour_map
 from .properties import LUX_ATTRIBUTE, PORTAL_ATTRIBUTE
 
@@ -22,8 +23,8 @@ DEPTH_BIAS = 2e-5  # in normalized device depth (-1..1)
 
 _handle = None
 _lux_handles: list = []
-_cache: dict = {}  # object name -> [(tag, GPUBatch)]; cleared on geometry/transform updates
-_lux_cache: dict = {}  # object name -> (world triangle corners, lux per corner); likewise
+_cache = caches.new_cache()  # object name -> [(tag, GPUBatch)]
+_lux_cache = caches.new_cache()  # object name -> (world triangle corners, lux per corner)
 
 LUX_ALPHA = 0.85
 
@@ -288,15 +289,6 @@ def _draw() -> None:
         gpu.state.blend_set("NONE")
 
 
-@bpy.app.handlers.persistent
-def _on_depsgraph_update(_scene, depsgraph) -> None:
-    for update in depsgraph.updates:
-        if update.is_updated_geometry or update.is_updated_transform:
-            _cache.clear()
-            _lux_cache.clear()
-            return
-
-
 def _redraw_views() -> None:
     wm = bpy.context.window_manager
     for window in getattr(wm, "windows", []):
@@ -306,8 +298,7 @@ def _redraw_views() -> None:
 
 
 def _toggle(_wm, _context) -> None:
-    _cache.clear()
-    _lux_cache.clear()
+    caches.clear_all()
     _redraw_views()
 
 
@@ -326,14 +317,10 @@ def register() -> None:
             _draw_lux, (), "WINDOW", "POST_VIEW"))
         _lux_handles.append(bpy.types.SpaceView3D.draw_handler_add(
             _draw_lux_legend, (), "WINDOW", "POST_PIXEL"))
-    if _on_depsgraph_update not in bpy.app.handlers.depsgraph_update_post:
-        bpy.app.handlers.depsgraph_update_post.append(_on_depsgraph_update)
 
 
 def unregister() -> None:
     global _handle
-    if _on_depsgraph_update in bpy.app.handlers.depsgraph_update_post:
-        bpy.app.handlers.depsgraph_update_post.remove(_on_depsgraph_update)
     if _handle is not None:
         bpy.types.SpaceView3D.draw_handler_remove(_handle, "WINDOW")
         _handle = None
@@ -341,5 +328,3 @@ def unregister() -> None:
         bpy.types.SpaceView3D.draw_handler_remove(_lux_handles.pop(), "WINDOW")
     del bpy.types.WindowManager.fenestra_show_tags
     del bpy.types.WindowManager.fenestra_show_lux
-    _cache.clear()
-    _lux_cache.clear()

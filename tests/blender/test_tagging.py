@@ -149,3 +149,41 @@ def test_overlay_geometry(empty_file):
     assert in_object[1][:, 0].min() >= 10.0  # world space
     bpy.context.window_manager.fenestra_show_tags = False  # the toggle (no handler headless)
     bpy.context.window_manager.fenestra_show_tags = True
+
+
+def test_counts_and_overlay_are_cached_until_a_change(empty_file, monkeypatch):
+    """The panel redraws often and, in Edit Mode, counting loops over every face in Python: the
+    counts (and the overlays' triangles) are kept until a tag operator, a depsgraph update of
+    geometry or transforms, an undo or redo, or a file load."""
+    import bpy
+    from fenestra import caches, operators, overlay
+    counted = []
+    count = operators._count_tags
+    monkeypatch.setattr(operators, "_count_tags", lambda obj: counted.append(1) or count(obj))
+    obj = grid_object()
+    edit(obj)
+    select_faces(obj, {0, 1})
+    bpy.ops.ed.undo_push(message="selected")
+    for _ in range(3):
+        assert operators.portal_counts(obj)[1] == 0
+    assert len(counted) == 1  # once for three redraws
+    bpy.ops.fenestra.tag_faces("EXEC_DEFAULT", True, kind="WINDOW")
+    assert operators.portal_counts(obj)[1] == 2 and len(counted) == 2
+    bpy.ops.ed.undo()
+    obj = bpy.data.objects["grid"]
+    assert operators.portal_counts(obj)[1] == 0 and len(counted) == 3
+    bpy.ops.object.mode_set(mode="OBJECT")
+
+    def cached():
+        overlay._cache["grid"] = []  # as a draw leaves it
+        operators.portal_counts(obj)
+        return bool(overlay._cache) and bool(operators._counts)
+
+    assert cached()
+    obj.location.x += 1.0
+    bpy.context.view_layer.update()
+    assert not overlay._cache and not operators._counts
+    assert cached()
+    bpy.ops.wm.read_homefile(use_empty=True)
+    assert not overlay._cache and not operators._counts
+    assert operators._counts in caches._caches and overlay._lux_cache in caches._caches
