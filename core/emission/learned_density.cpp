@@ -8,7 +8,7 @@ namespace {
 
 // Bytes a leaf costs: tree node and leaf, learned sums and value, sampling table and bin index,
 // and pending sums for two threads.
-constexpr std::size_t kLeafBytes = 24 + 24 + 32 + 4 + 48;
+constexpr std::size_t kLeafBytes = 24 + 16 + 32 + 4 + 32;
 
 }  // namespace
 
@@ -43,22 +43,20 @@ LearnedDensity::Draw LearnedDensity::sample(Rng& rng) const {
 void LearnedDensity::record(uint32_t leaf, double q) {
     if (leaf == kNoLeaf) return;
     std::vector<double>& pending = pending_.local();
-    if (pending.size() < 3 * static_cast<std::size_t>(total_leaves_))
-        pending.resize(3 * total_leaves_, 0.0);
-    pending[3 * leaf] += q;
-    pending[3 * leaf + 1] += std::sqrt(q);
-    pending[3 * leaf + 2] += 1;
+    if (pending.size() < 2 * static_cast<std::size_t>(total_leaves_))
+        pending.resize(2 * total_leaves_, 0.0);
+    pending[2 * leaf] += q;
+    pending[2 * leaf + 1] += 1;
 }
 
 void LearnedDensity::update() {
     for (std::vector<double>& pending : pending_) {
-        const std::size_t n = std::min<std::size_t>(pending.size() / 3, total_leaves_);
+        const std::size_t n = std::min<std::size_t>(pending.size() / 2, total_leaves_);
         for (std::size_t g = 0; g < n; ++g) {
             Bin& b = bins_[bin_of_leaf_[g]];
             const std::size_t l = g - b.first_leaf;
-            b.q_sum[l] += pending[3 * g];
-            b.root_sum[l] += pending[3 * g + 1];
-            b.count[l] += pending[3 * g + 2];
+            b.q_sum[l] += pending[2 * g];
+            b.count[l] += pending[2 * g + 1];
         }
         std::fill(pending.begin(), pending.end(), 0.0);
     }
@@ -74,7 +72,7 @@ void LearnedDensity::update() {
                 continue;
             b.tree.split(l);
             // The four children start from the parent's sums, shared out.
-            for (std::vector<double>* v : {&b.q_sum, &b.root_sum, &b.count}) {
+            for (std::vector<double>* v : {&b.q_sum, &b.count}) {
                 (*v)[l] /= 4;
                 v->insert(v->end(), 3, (*v)[l]);
             }
@@ -85,24 +83,23 @@ void LearnedDensity::update() {
 }
 
 void LearnedDensity::rebuild() {
-    double all_q = 0, all_root = 0, all_count = 0;
+    double all_q = 0, all_count = 0;
     for (const Bin& b : bins_)
         for (std::size_t l = 0; l < b.count.size(); ++l) {
             all_q += b.q_sum[l];
-            all_root += b.root_sum[l];
             all_count += b.count[l];
         }
     const double k = settings_.prior_samples;
-    const double mean_q = all_count > 0 ? all_q / all_count : 0.0,
-                 mean_root = all_count > 0 ? all_root / all_count : 0.0;
+    const double mean_q = all_count > 0 ? all_q / all_count : 0.0;
     std::vector<double> masses;
     uint32_t first = 0;
     bin_of_leaf_.clear();
     for (std::size_t i = 0; i < bins_.size(); ++i) {
         Bin& b = bins_[i];
         const int n = b.tree.leaf_count();
-        for (std::vector<double>* v : {&b.q_sum, &b.root_sum, &b.count}) v->resize(n, 0.0);
-        b.value = b.tree.shrunk_means(b.root_sum, b.count, k, mean_root);
+        for (std::vector<double>* v : {&b.q_sum, &b.count}) v->resize(n, 0.0);
+        b.value = b.tree.shrunk_means(b.q_sum, b.count, k, mean_q);
+        for (double& v : b.value) v = std::sqrt(v);
         std::vector<double> w(n);
         double bin_q = 0, bin_count = 0;
         for (int l = 0; l < n; ++l) {
@@ -131,11 +128,9 @@ std::size_t LearnedDensity::leaves_with_data() const {
 std::size_t LearnedDensity::memory_bytes() const {
     std::size_t bytes = sizeof(*this) + bin_of_leaf_.capacity() * sizeof(int);
     for (const Bin& b : bins_)
-        bytes +=
-            sizeof(Bin) + b.tree.bytes() +
-            (b.q_sum.capacity() + b.root_sum.capacity() + b.count.capacity() + b.value.capacity()) *
-                sizeof(double) +
-            3 * b.tree.leaf_count() * sizeof(double);
+        bytes += sizeof(Bin) + b.tree.bytes() +
+                 (b.q_sum.capacity() + b.count.capacity() + b.value.capacity()) * sizeof(double) +
+                 3 * b.tree.leaf_count() * sizeof(double);
     for (const auto& pending : pending_) bytes += pending.capacity() * sizeof(double);
     return bytes;
 }

@@ -4,11 +4,13 @@
 // pool. Leaves split where the learned mass concentrates, under a memory bound. Shared by the
 // adaptive strategies, which differ in what a bin is.
 //
-// Density (7) asks for p ∝ w sqrt(<Q>). Q is heavy-tailed (a bounce near a receiver), and a
-// leaf's sqrt(mean Q) from tens of samples reads 0 where the light is rare but matters, so:
-// - a bin's share is w_b sqrt(<Q>_b), its Q pooled over all its leaves (many samples);
-// - within a bin, a leaf's share is area x <sqrt Q>_l, whose samples are far less spread;
-// - every mean is shrunk toward its parent's (PositionTree::shrunk_means).
+// Density (7) asks for p ∝ w sqrt(<Q>): a bin's share is w_b sqrt(<Q>_b), its Q pooled over
+// all its leaves, and within a bin a leaf's share is area x sqrt(<Q>_l). Q is heavy-tailed and
+// rare where the light is rare but matters, so every mean is shrunk toward its parent's
+// (PositionTree::shrunk_means): a leaf whose few samples have not yet met that light inherits
+// its neighbourhood's mean instead of reading 0. (A leaf share of area x <sqrt Q>, tried for
+// robustness, undervalues a leaf whose light comes once in n rays by sqrt(n): on the tagged
+// house it left portal+adaptive's region error twice as large.)
 #include <tbb/enumerable_thread_specific.h>
 
 #include <utility>
@@ -66,9 +68,9 @@ class LearnedDensity {
         explicit Bin(int depth, double w) : tree(depth), weight(w) {}
         PositionTree tree;
         double weight;
-        std::vector<double> q_sum, root_sum, count;  // per leaf: Σ Q, Σ sqrt(Q), samples
-        std::vector<double> value;                   // per leaf: shrunk <sqrt Q>
-        Distribution1D leaf_choice;                  // ∝ area × value
+        std::vector<double> q_sum, count;  // per leaf: Σ Q, samples
+        std::vector<double> value;         // per leaf: sqrt(shrunk <Q>)
+        Distribution1D leaf_choice;        // ∝ area × value
         uint32_t first_leaf = 0;
     };
     void rebuild();
@@ -78,7 +80,7 @@ class LearnedDensity {
     std::vector<int> bin_of_leaf_;
     Distribution1D bin_choice_;
     uint32_t total_leaves_ = 0;
-    // Per thread: (Σ Q, Σ sqrt Q, n) per leaf.
+    // Per thread: (Σ Q, n) per leaf.
     tbb::enumerable_thread_specific<std::vector<double>> pending_;
 };
 

@@ -195,11 +195,6 @@ def _same_but_tags(a, b):
     assert out[0] == out[1]
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "portal+adaptive, issue 4: it now agrees (a quarter of its rays from `adaptive`, which "
-    "learns the light that reaches the panes after a bounce outside; was ~10% low): region "
-    "z = +0.6, every sensor |z| < 2.3 at 300 passes, but the region's σ is 7%, above the 4% "
-    "that makes the comparison meaningful; that heavy tail needs ~900 passes, beyond CI time"))
 def test_portal_adaptive_agrees_with_uniform_on_the_tagged_house(scenes, request):
     """Every window tagged, and the house is light-tight but for its panes; part of the light
     still reaches them after a bounce outside (reveals, facade, roof, ground), which only the

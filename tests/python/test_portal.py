@@ -370,11 +370,9 @@ def test_region_error_estimate_matches_spread_over_passes(name):
 
 
 ADAPTIVE_INNER_SENSORS_UNRESOLVED = pytest.mark.xfail(strict=True, reason=(
-    "adaptive, issue 4: it agrees (|z| < 1.4 at every sensor, region error 7% against portal's "
-    "13%), but since its learned density was made robust for the house (defensive 0.5, coarse "
-    "regions, relative feedback) its inner sensors are heavy-tailed here: 6-10% at 25 M rays and "
-    "6-14% at 42 M, one rare ray of its uniform share at a time, above the 8% the comparison "
-    "needs"))
+    "adaptive, issue 4: it agrees (|z| < 1.3 at every sensor and the region), but its inner "
+    "sensors are heavy-tailed here: 25 M rays bring them to 3.6-8.6%, one rare ray of its "
+    "uniform share at a time, just above the 8% the comparison needs"))
 
 
 @pytest.mark.parametrize("a, b", [
@@ -593,9 +591,8 @@ def test_no_portal_faces_warns_and_renders_uniform_bit_for_bit(tags, alpha):
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "adaptive, issue 4: the inner room is not resolved in CI time. With the learned density "
-    "made robust (coarse regions, shrunk means, 50% defensive) 42 M rays bring five inner "
-    "sensors to 3-4%, but the far one (9.2, 1.2) stays at ~11%: a few rays of its uniform share "
+    "adaptive, issue 4: the inner room is not resolved in CI time. 25 M rays bring five inner "
+    "sensors to 4-9%, but the far one (9.2, 1.2) stays at ~20%: a few rays of its uniform share "
     "find the sky -> doorway -> slot paths the learned part has not (heavy-tailed, not biased)"))
 def test_committed_inner_room_portal_alpha01_agrees_with_adaptive():
     """Both are unbiased for any marking: they agree on the region mean and all 8 sensors, and
