@@ -123,7 +123,7 @@ def compare(strategies: list[Strategy], ref: Reference, seconds: float, step: fl
                    [float(np.sqrt(max(0.0, q))) for q in squared])
         results.append(r)
         print(f"{st.label:40s} mean {r.mean:9.3f}  RMS {r.rms:9.4g}  rays {r.rays:>11,}"
-              f"  useful {r.useful_fraction:.4f}", flush=True)
+              f"  useful {r.useful_fraction:.3g}", flush=True)
     return results
 
 
@@ -142,6 +142,6 @@ def table(results: list[Result], ref: Reference, reference_label: str,
         cell = f" {extra.get(r.strategy.label, '')} |" if extra is not None else ""
         per_seed = " / ".join(f"{x:.3g}" for x in r.rms_per_seed)
         rows.append(f"| {r.strategy.label} | {r.mean:.3g} | {r.rms:.3g} | {per_seed} | "
-                    f"{ratio:.2f}× | {ratio ** 2:.1f}× | {r.rays:,} | {r.useful_fraction:.4f} |"
+                    f"{ratio:.2f}× | {ratio ** 2:.1f}× | {r.rays:,} | {r.useful_fraction:.3g} |"
                     f"{cell}")
     return "\n".join(rows)
