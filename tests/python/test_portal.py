@@ -514,7 +514,8 @@ def test_two_windows_wrong_marking_alpha01_recovers_the_porch_light():
     patch, is lit almost entirely straight through both panes: alpha = 0 is 2% low there, within
     its band.) The committed inner room's wrong marking cannot be resolved in CI time; this is
     the same estimator on a scene where it can."""
-    u, g0, g1 = run("tw_black uniform"), run("tw_black_inner portal0"), run("tw_black_inner portal01")
+    u = run("tw_black uniform")
+    g0, g1 = run("tw_black_inner portal0"), run("tw_black_inner portal01")
     tags = scene("tw_black_inner").portal_tags
     assert (tags == 1).sum() == 2 and (scene("tw_black").portal_tags == 1).sum() == 4
     for s in range(len(u.E)):
