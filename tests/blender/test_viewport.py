@@ -414,41 +414,99 @@ def test_stop_while_building_returns():
 
 # -- which updates restart the viewport -------------------------------------------------------
 
-def test_scene_changed_filters_updates(empty_file):
+def _view_engine():
+    """The viewport half of the engine (ViewportMixin), without the GPU."""
+    from fenestra.engine_viewport import ViewportMixin
+    return type("Engine", (ViewportMixin,), {})()
+
+
+@pytest.fixture
+def restarts(empty_file, monkeypatch):
+    """The room with the viewport engine's view_update on every depsgraph update, as Blender
+    calls it in Rendered shading; check(change) applies the change, evaluates the depsgraph
+    and tells whether the engine exported the scene again (what restarts the render)."""
     import bpy
-    from fenestra.engine_viewport import _settings_signature, scene_changed
-    scene = scenes.build_blender(empty_file)
-    depsgraph = bpy.context.evaluated_depsgraph_get()
-    seen = []
+    from fenestra import engine_viewport
+    scenes.build_blender(empty_file)
+    exports = []
+    export = engine_viewport.export_depsgraph
+    monkeypatch.setattr(engine_viewport, "export_depsgraph",
+                        lambda *a, **k: exports.append(1) or export(*a, **k))
+    view = _view_engine()
+    view.view_update(bpy.context, bpy.context.evaluated_depsgraph_get())  # the first export
+    assert exports == [1]
+    handler = lambda _scene, graph: view.view_update(bpy.context, graph)  # noqa: E731
 
-    def handler(_scene, graph):
-        changed, state["signature"] = scene_changed(graph, state["signature"])
-        seen.append(changed)
+    def check(change) -> bool:
+        exports.clear()
+        change()
+        bpy.context.view_layer.update()
+        return bool(exports)
 
-    state = {"signature": _settings_signature(scene, depsgraph)}
     bpy.app.handlers.depsgraph_update_post.append(handler)
     try:
-        def check(change):
-            seen.clear()
-            change()
-            bpy.context.view_layer.update()
-            return any(seen)
-
-        table = bpy.data.objects["table"]
-        assert not check(lambda: bpy.data.objects["floor"].select_set(True))
-        assert not check(lambda: setattr(scene.fenestra, "exposure", 0.5))
-        assert not check(lambda: setattr(scene.fenestra, "viewport_pixel_size", "4"))
-        assert not check(lambda: setattr(scene.camera, "location", (1.0, 1.0, 2.0)))
-        assert not check(lambda: setattr(bpy.data.objects["sensors"], "location", (0, 0, 0.1)))
-        assert check(lambda: setattr(table, "location", (0.25, 0.0, 0.0)))
-        assert check(lambda: setattr(scene.fenestra, "emission", "adaptive"))
-        assert check(lambda: setattr(scene.world.fenestra, "cie_type", 3))
-        material = bpy.data.materials["table"]
-        assert check(lambda: setattr(material.fenestra, "type", "BLACK"))
-        assert check(lambda: setattr(table.fenestra, "is_sensor_grid", True))
-        assert check(lambda: table.hide_set(True))
+        yield check
     finally:
         bpy.app.handlers.depsgraph_update_post.remove(handler)
+        view._stop_viewport()
+
+
+def test_scene_changed_filters_updates(restarts):
+    import bpy
+    scene = bpy.context.scene
+    table = bpy.data.objects["table"]
+    assert not restarts(lambda: bpy.data.objects["floor"].select_set(True))
+    assert not restarts(lambda: setattr(scene.fenestra, "exposure", 0.5))
+    assert not restarts(lambda: setattr(scene.fenestra, "viewport_pixel_size", "4"))
+    assert not restarts(lambda: setattr(scene.camera, "location", (1.0, 1.0, 2.0)))
+    assert not restarts(lambda: setattr(bpy.data.objects["sensors"], "location", (0, 0, 0.1)))
+    assert restarts(lambda: setattr(table, "location", (0.25, 0.0, 0.0)))
+    assert restarts(lambda: setattr(scene.fenestra, "emission", "adaptive"))
+    assert restarts(lambda: setattr(scene.world.fenestra, "cie_type", 3))
+    material = bpy.data.materials["table"]
+    assert restarts(lambda: setattr(material.fenestra, "type", "BLACK"))
+    assert restarts(lambda: setattr(table.fenestra, "is_sensor_grid", True))
+    assert restarts(lambda: table.hide_set(True))
+
+
+def test_restarts_for_geometry_material_nodes_and_the_sun_lamp(restarts):
+    """A mesh edit (vertex data, bmesh), a Principled input, and the Sun lamp the world uses
+    (its rotation, its Fenestra illuminance) each restart the viewport render."""
+    import bmesh
+    import bpy
+    scene = bpy.context.scene
+    mesh = bpy.data.objects["table"].data
+
+    def move_vertex():
+        mesh.vertices[0].co.z += 0.125
+        mesh.update()
+
+    def bmesh_edit():
+        bm = bmesh.new()
+        bm.from_mesh(mesh)
+        bm.verts.ensure_lookup_table()
+        bm.verts[1].co.x -= 0.125
+        bm.to_mesh(mesh)
+        bm.free()
+        mesh.update()
+
+    assert restarts(move_vertex)
+    assert restarts(bmesh_edit)
+    bsdf = bpy.data.materials["table"].node_tree.nodes["Principled BSDF"]
+    assert restarts(lambda: setattr(bsdf.inputs["Base Color"], "default_value",
+                                    (0.25, 0.5, 0.75, 1.0)))
+    assert restarts(lambda: setattr(bsdf.inputs["Transmission"], "default_value", 1.0))
+
+    sun = bpy.data.objects.new("Sun", bpy.data.lights.new("Sun", "SUN"))
+    scene.collection.objects.link(sun)
+    world = scene.world.fenestra
+    assert restarts(lambda: setattr(world, "sun_position", "LAMP"))
+    assert restarts(lambda: setattr(world, "sun_object", sun))
+    assert restarts(lambda: setattr(sun, "rotation_euler", (0.5, 0.0, 0.25)))
+    assert restarts(lambda: setattr(sun.data.fenestra, "normal_illuminance", 50000.0))
+    assert restarts(lambda: setattr(sun.data, "angle", 0.02))
+    assert not restarts(lambda: sun.select_set(True))
+    assert not restarts(lambda: bpy.ops.object.select_all(action="DESELECT"))
 
 
 def test_edits_during_a_build_export_once_after_it(empty_file, monkeypatch):
@@ -456,7 +514,6 @@ def test_edits_during_a_build_export_once_after_it(empty_file, monkeypatch):
     mark it out of date, and the draw after the build exports it once."""
     import bpy
     from fenestra import _core, engine_viewport
-    from fenestra.engine_viewport import ViewportMixin
     scenes.build_blender(empty_file)
     exports = []
     export = engine_viewport.export_depsgraph
@@ -466,11 +523,7 @@ def test_edits_during_a_build_export_once_after_it(empty_file, monkeypatch):
     build = _core.Session
     monkeypatch.setattr(_core, "Session",
                         lambda *a, **k: release.wait(HOLD) and build(*a, **k))
-
-    class Engine(ViewportMixin):  # the viewport half of the engine, without the GPU
-        pass
-
-    view = Engine()
+    view = _view_engine()
     handler = lambda _scene, graph: view.view_update(bpy.context, graph)  # noqa: E731
     bpy.app.handlers.depsgraph_update_post.append(handler)
     try:
