@@ -2,9 +2,9 @@
 
 view_update (main thread, on depsgraph changes) exports the scene again when something that
 changes the light does (geometry, transforms, materials, lights, world, the Fenestra settings);
-selection, the camera object and sensor grids do not. While a scene is being built (a BVH build
-cannot be cancelled), changes only mark the scene out of date: the export waits until the build
-ends (view_draw, on the redraw that its end triggers), so dragging an object costs one export
+selection (in Object and Edit Mode), the camera object and sensor grids do not. While a scene
+is being built (a BVH build cannot be cancelled), changes only mark the scene out of date: the
+export waits until the build ends (view_draw, on the redraw that its end triggers), so dragging an object costs one export
 and one build at a time, not one of each per depsgraph update. view_draw (main thread, on every redraw)
 turns the 3D view into a pinhole camera (viewport.view_frame), hands a new scene or a new view to
 the background render (viewport.ViewportRender), and draws its latest image with the `gpu`
@@ -81,8 +81,11 @@ def scene_changed(depsgraph, signature) -> tuple[bool, tuple]:
             original = data.original if hasattr(data, "original") else data
             if original.type == "CAMERA" or _is_sensor_grid(original):
                 continue
-            if update.is_updated_geometry or update.is_updated_transform or \
-                    update.is_updated_shading:
+            if update.is_updated_geometry or update.is_updated_transform:
+                return True, new_signature
+            # A selection change in Edit Mode comes as a shading update of the object (its
+            # selection is drawn); what an edit changes in the light comes as geometry.
+            if update.is_updated_shading and original.mode != "EDIT":
                 return True, new_signature
         elif isinstance(data, (bpy.types.Material, bpy.types.World, bpy.types.Light,
                                bpy.types.NodeTree, bpy.types.Image, bpy.types.Collection)):

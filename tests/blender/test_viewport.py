@@ -509,6 +509,27 @@ def test_restarts_for_geometry_material_nodes_and_the_sun_lamp(restarts):
     assert not restarts(lambda: bpy.ops.object.select_all(action="DESELECT"))
 
 
+def test_edit_mode_selection_does_not_restart(restarts):
+    """Selecting in Edit Mode tags the mesh for a shading update (the selection is drawn), not
+    its geometry: no restart; moving the selection, hiding or tagging faces does restart."""
+    import bpy
+    table = bpy.data.objects["table"]
+    bpy.context.view_layer.objects.active = table
+    table.select_set(True)
+    bpy.ops.object.mode_set(mode="EDIT")
+    bpy.ops.mesh.select_mode(type="FACE")  # tags the geometry (the selection is flushed)
+    bpy.context.view_layer.update()
+    try:
+        assert not restarts(lambda: bpy.ops.mesh.select_all(action="SELECT"))
+        assert not restarts(lambda: bpy.ops.mesh.select_all(action="DESELECT"))
+        assert not restarts(lambda: bpy.ops.mesh.select_random(seed=1))
+        assert restarts(lambda: bpy.ops.transform.translate(value=(0.0, 0.0, 0.125)))
+        assert restarts(lambda: bpy.ops.fenestra.tag_faces(kind="WINDOW"))
+        assert restarts(lambda: bpy.ops.mesh.hide())
+    finally:
+        bpy.ops.object.mode_set(mode="OBJECT")
+
+
 def test_edits_during_a_build_export_once_after_it(empty_file, monkeypatch):
     """view_update exports a changed scene only when no build is in flight; edits meanwhile
     mark it out of date, and the draw after the build exports it once."""
