@@ -163,6 +163,45 @@ def test_every_emission_renders(empty_file, emission):
     assert np.all(np.isfinite(values)) and np.all(values > 0)
 
 
+@pytest.mark.parametrize("emission", ["portal", "adaptive"])
+@pytest.mark.parametrize("use_defensive, fraction, expected",
+                         [(False, 0.25, None), (True, 0.25, 0.25), (True, 0.0, 0.0),
+                          (True, 1.0, 1.0)])
+def test_defensive_reaches_the_session(empty_file, monkeypatch, emission, use_defensive,
+                                       fraction, expected):
+    """The Emission panel's Defensive setting is what the final render's Session gets:
+    unchecked, None (the strategy's own default) whatever the fraction says; checked, the
+    fraction, 0 included. With portal emission a fraction of 1 (all rays uniform) shows in the
+    useful fraction, which portal's own default keeps far higher in this room."""
+    import bpy
+    from fenestra import _core
+    from fenestra.engine import session_options
+    sessions = []
+    build = _core.Session
+
+    def recording(*args, **kwargs):
+        sessions.append((kwargs, build(*args, **kwargs)))
+        return sessions[-1][1]
+
+    monkeypatch.setattr(_core, "Session", recording)
+    scene = scenes.build_blender(empty_file, passes=1, rays_per_pass=1 << 12)
+    settings = scene.fenestra
+    settings.emission = emission
+    settings.use_defensive, settings.defensive = use_defensive, fraction
+    assert session_options(settings)["defensive"] == expected
+    bpy.ops.render.render()
+    assert len(sessions) == 1
+    kwargs, session = sessions[0]
+    assert kwargs["emission"] == emission and session.stats()["emission"] == emission
+    if expected is None:
+        assert kwargs["defensive"] is None
+    else:
+        assert kwargs["defensive"] == pytest.approx(expected, abs=1e-7)
+    if emission == "portal":
+        useful = session.stats()["useful_fraction"]
+        assert (useful < 0.05) == (expected == 1.0), useful
+
+
 def test_no_camera_is_reported(empty_file):
     import bpy
     scene = scenes.build_blender(empty_file, passes=1)

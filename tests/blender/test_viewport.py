@@ -462,6 +462,8 @@ def test_scene_changed_filters_updates(restarts):
     assert not restarts(lambda: setattr(bpy.data.objects["sensors"], "location", (0, 0, 0.1)))
     assert restarts(lambda: setattr(table, "location", (0.25, 0.0, 0.0)))
     assert restarts(lambda: setattr(scene.fenestra, "emission", "adaptive"))
+    assert restarts(lambda: setattr(scene.fenestra, "use_defensive", True))
+    assert restarts(lambda: setattr(scene.fenestra, "defensive", 0.5))
     assert restarts(lambda: setattr(scene.world.fenestra, "cie_type", 3))
     material = bpy.data.materials["table"]
     assert restarts(lambda: setattr(material.fenestra, "type", "BLACK"))
