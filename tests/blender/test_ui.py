@@ -102,6 +102,62 @@ def test_panels_draw(empty_file):
     assert log.count(("operator", "fenestra.tag_faces")) == 4
 
 
+class MenuLayout:
+    """Records the operators (with the properties set on them) and sub-menus a menu draws;
+    any other layout call (Blender's own menus use many) returns a child layout."""
+
+    def __init__(self, log):
+        self.log = log
+
+    def operator(self, idname, **_k):
+        props = {}
+        self.log.append(("operator", idname, props))
+        return type("Props", (), {"__setattr__": lambda _s, k, v: props.__setitem__(k, v)})()
+
+    def menu(self, idname, **_k):
+        self.log.append(("menu", idname, {}))
+
+    def __getattr__(self, _name):
+        return lambda *_a, **_k: MenuLayout(self.log)
+
+
+def draw_menu(menu, context):
+    """The menu as Blender draws it: its own draw and every function appended to it (a
+    failing function is printed and skipped, so the log shows what was drawn)."""
+    log = []
+    menu.draw(type("Fake", (), {"layout": MenuLayout(log), "bl_idname": menu.__name__})(),
+              context)
+    return log
+
+
+def test_face_context_menu_offers_the_tag_operators(empty_file):
+    """Right-click in Edit Mode, face select: the context menu (and the Face menu) end with
+    the Fenestra Tag sub-menu, whose entries tag the selection as window, door, opening or
+    clear it."""
+    import bpy
+    from fenestra import ui
+    obj = scenes.mesh_object("grid", [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0)], [(0, 1, 2, 3)])
+    bpy.context.view_layer.objects.active = obj
+    bpy.ops.object.mode_set(mode="EDIT")
+    try:
+        bpy.ops.mesh.select_mode(type="FACE")
+        assert tuple(bpy.context.tool_settings.mesh_select_mode) == (False, False, True)
+        for name in ("VIEW3D_MT_edit_mesh_context_menu", "VIEW3D_MT_edit_mesh_faces"):
+            menu = getattr(bpy.types, name)
+            assert ui._menu_entry in menu._dyn_ui_initialize()
+            log = draw_menu(menu, bpy.context)
+            assert log[-1] == ("menu", "VIEW3D_MT_fenestra_tag", {}), name
+            assert any(kind == "operator" and op.startswith("mesh.") for kind, op, _p in log)
+        tags = draw_menu(ui.VIEW3D_MT_fenestra_tag, bpy.context)
+        assert [(op, props["kind"]) for _kind, op, props in tags] == \
+            [("fenestra.tag_faces", kind) for kind in ("WINDOW", "DOOR", "OPENING", "NONE")]
+    finally:
+        bpy.ops.object.mode_set(mode="OBJECT")
+    log = []
+    ui._menu_entry(type("Fake", (), {"layout": MenuLayout(log)})(), bpy.context)
+    assert log == []  # nothing outside Edit Mode
+
+
 def test_panels_hidden_for_other_engines(empty_file):
     from fenestra import ui
     context = Context(engine="BLENDER_EEVEE", world=None, material=None)
