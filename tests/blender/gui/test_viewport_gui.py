@@ -1,10 +1,11 @@
 """Rendered shading in Blender's real window, under Xvfb (software OpenGL): a small daylit room
-with a tagged window, seen from inside toward the window. Three screenshots (kept in
+with a tagged window, seen from inside toward the window. Four screenshots (kept in
 tests/artifacts/gui/): an early one after a few passes, a late one when the render has finished
-six times as many, and one after switching the display to Ray Entries. Checks: the render is not blank, the tag
-overlay tints the window pane blue, the late image is less noisy than the early one, the
-switch keeps the session and draws the heat map in its own colours, and leaving Rendered
-shading stops the render thread.
+six times as many, one after switching the display to Ray Entries, and one in Solid shading
+with the window in Edit Mode. Checks: the render is not blank, the tag overlay tints the
+window pane blue (over the render, and from the edit mesh in Edit Mode), the late image is
+less noisy than the early one, the switch keeps the session and draws the heat map in its own
+colours, and leaving Rendered shading stops the render thread.
 
 Runs in the headless suite (it starts its own Blender under xvfb-run); skipped when xvfb-run is
 missing. Alone: tests/blender/run_gui.sh."""
@@ -110,11 +111,7 @@ def test_rendered_viewport_under_xvfb(addon, user_scripts):
         assert render.std() > 0.03, f"{name}: the viewport looks blank"
         background = np.array([0.224, 0.224, 0.224])  # Blender's default viewport grey
         assert np.abs(render.mean(axis=(0, 1)) - background).max() > 0.02 or render.std() > 0.1
-        inside = image[pane_slice].reshape(-1, 3).mean(axis=0)
-        wall = image[wall_slice].reshape(-1, 3).mean(axis=0)
-        blue_inside, blue_wall = inside[2] - inside[0], wall[2] - wall[0]
-        assert blue_inside > 0.15 and blue_inside > blue_wall + 0.15, \
-            f"{name}: no window tint (pane {inside}, wall {wall})"
+        assert_window_tint(name, image, pane_slice, wall_slice)
 
     luma = {name: image[wall_slice] @ np.array([0.2126, 0.7152, 0.0722])
             for name, image in images.items()}
@@ -124,6 +121,18 @@ def test_rendered_viewport_under_xvfb(addon, user_scripts):
     assert luma["late"].mean() > 0.01, "the wall is black"
     assert noise["late"] < 0.8 * noise["early"], noise
     check_entries_shot(info, region)
+    # Solid shading, the window in Edit Mode: the tint comes from the edit mesh's tags
+    assert info["edit_mode"] == "EDIT_MESH" and info["shots"]["edit"]["region"] == region
+    assert_window_tint("edit", load_png(ARTIFACTS / "edit.png"), pane_slice, wall_slice)
+
+
+def assert_window_tint(name, image, pane_slice, wall_slice):
+    """The tag overlay's blue on the window pane, not on the wall beside it."""
+    inside = image[pane_slice].reshape(-1, 3).mean(axis=0)
+    wall = image[wall_slice].reshape(-1, 3).mean(axis=0)
+    blue_inside, blue_wall = inside[2] - inside[0], wall[2] - wall[0]
+    assert blue_inside > 0.15 and blue_inside > blue_wall + 0.15, \
+        f"{name}: no window tint (pane {inside}, wall {wall})"
 
 
 def check_entries_shot(info, region):

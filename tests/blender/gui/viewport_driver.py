@@ -9,12 +9,14 @@ many (the viewport pass limit, set after the early shot, ends it there). Then sw
 display to Ray Entries (with the Standard view transform, under which it shows its colours
 exactly, and the Fenestra overlays hidden, so all of it can be compared) and takes a third once
 the heat map is drawn: of the same, finished pass, so the shot and the saved map are one image.
-Writes OUT_DIR/early.png, OUT_DIR/late.png, OUT_DIR/entries.png, OUT_DIR/entries_map.npy (the
-heat map's sRGB colours per film pixel) and OUT_DIR/info.json (the passes at each shot, the 3D
+After leaving Rendered shading (the render thread must end), a fourth in Solid shading with the
+window object in Edit Mode (the tag overlay drawn from the edit mesh). Writes OUT_DIR/early.png,
+OUT_DIR/late.png, OUT_DIR/entries.png, OUT_DIR/edit.png, OUT_DIR/entries_map.npy (the heat
+map's sRGB colours per film pixel) and OUT_DIR/info.json (the passes at each shot, the 3D
 view's region in window pixels, the window pane's corners projected into it, the header texts,
 whether the switch kept the session, the film's rectangle in the region, the serials of the
-pass drawn and of the map saved), then quits. Any
-failure writes info.json with "error" and exits 1.
+pass drawn and of the map saved, the mode of the last shot), then quits. Any failure writes
+info.json with "error" and exits 1.
 """
 import json
 import os
@@ -103,6 +105,20 @@ def shoot(name):
     print(f"viewport_driver: {name}: {info['shots'][name]}", flush=True)
 
 
+def edit_window_pane():
+    """Solid shading, the window object in Edit Mode with nothing selected (the selection's
+    own tint would cover the pane), the tag overlay on: the tint of the edit mesh's tags."""
+    window, area, region = view3d()
+    pane = bpy.data.objects["window"]
+    bpy.context.view_layer.objects.active = pane
+    pane.select_set(True)
+    with bpy.context.temp_override(window=window, area=area, region=region):
+        bpy.ops.object.mode_set(mode="EDIT")
+        bpy.ops.mesh.select_mode(type="FACE")
+        bpy.ops.mesh.select_all(action="DESELECT")
+    bpy.context.window_manager.fenestra_show_tags = True
+
+
 state = {"step": "setup"}
 
 
@@ -178,10 +194,17 @@ def tick():
             workers = [t.name for t in threading.enumerate() if t.name.startswith("fenestra")]
             if not workers and not renders():
                 info["teardown_seconds"] = time.monotonic() - state["teardown_at"]
-                finish(0)
+                edit_window_pane()
+                state["step"] = "edit_wait"
             if time.monotonic() - state["teardown_at"] > 5:
                 info["error"] = f"viewport render still running after teardown: {workers}"
                 finish(1)
+        elif step == "edit_wait":  # one more tick: the redraw in Edit Mode lands
+            state["step"] = "draw_edit"
+        elif step == "draw_edit":
+            shoot("edit")
+            info["edit_mode"] = bpy.context.mode
+            finish(0)
     except Exception:
         info["error"] = traceback.format_exc()
         finish(1)
