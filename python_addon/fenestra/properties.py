@@ -28,10 +28,11 @@ class FenestraRenderSettings(bpy.types.PropertyGroup):
                            description="How forward rays are emitted from the sky, sun and emitters")
     use_defensive: BoolProperty(
         name="Defensive Fraction", default=False,
-        description="Set the fraction of rays emitted by the uniform strategy (otherwise the "
-                    "strategy's default)")
+        description="Set the fraction of rays from the fallback strategy (otherwise the "
+                    "strategy's default: portal 0.1, adaptive 0.5, portal+adaptive 0.2)")
     defensive: FloatProperty(name="Fraction", min=0.0, max=1.0, default=0.1, subtype="FACTOR",
-                             description="Fraction of rays emitted by the uniform strategy")
+                             description="Fraction of rays from the fallback strategy: uniform "
+                                         "for portal and adaptive, portal for portal+adaptive")
     seed: IntProperty(name="Seed", min=0, default=0,
                       description="Random seed; same seed and threads give the same image")
     threads: IntProperty(name="Threads", min=0, default=0, description="0: all cores")

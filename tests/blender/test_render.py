@@ -163,7 +163,7 @@ def test_every_emission_renders(empty_file, emission):
     assert np.all(np.isfinite(values)) and np.all(values > 0)
 
 
-@pytest.mark.parametrize("emission", ["portal", "adaptive"])
+@pytest.mark.parametrize("emission", ["portal", "adaptive", "portal+adaptive"])
 @pytest.mark.parametrize("use_defensive, fraction, expected",
                          [(False, 0.25, None), (True, 0.25, 0.25), (True, 0.0, 0.0),
                           (True, 1.0, 1.0)])
@@ -172,7 +172,8 @@ def test_defensive_reaches_the_session(empty_file, monkeypatch, emission, use_de
     """The Emission panel's Defensive setting is what the final render's Session gets:
     unchecked, None (the strategy's own default) whatever the fraction says; checked, the
     fraction, 0 included. With portal emission a fraction of 1 (all rays uniform) shows in the
-    useful fraction, which portal's own default keeps far higher in this room."""
+    useful fraction, which portal's own default keeps far higher in this room (portal+adaptive
+    falls back to portal, not uniform)."""
     import bpy
     from fenestra import _core
     from fenestra.engine import session_options
