@@ -511,6 +511,31 @@ def test_restarts_for_geometry_material_nodes_and_the_sun_lamp(restarts):
     assert not restarts(lambda: bpy.ops.object.select_all(action="DESELECT"))
 
 
+def test_restarts_for_objects_modifiers_collections_and_the_world(restarts):
+    """Adding or deleting an object, a modifier and its settings, excluding a collection and
+    another world each restart the viewport render."""
+    import bpy
+    scene = bpy.context.scene
+    table = bpy.data.objects["table"]
+    box = bpy.data.objects.new("box", table.data)
+    assert restarts(lambda: scene.collection.objects.link(box))
+    assert restarts(lambda: bpy.data.objects.remove(box))
+    assert restarts(lambda: table.modifiers.new("array", "ARRAY"))
+    modifier = table.modifiers["array"]
+    assert restarts(lambda: setattr(modifier, "count", 3))
+    assert restarts(lambda: setattr(modifier, "show_viewport", False))
+
+    def new_collection():
+        furniture = bpy.data.collections.new("furniture")
+        scene.collection.children.link(furniture)
+        furniture.objects.link(bpy.data.objects.new("chair", table.data))
+
+    assert restarts(new_collection)
+    layer = bpy.context.view_layer.layer_collection.children["furniture"]
+    assert restarts(lambda: setattr(layer, "exclude", True))
+    assert restarts(lambda: setattr(scene, "world", bpy.data.worlds.new("Overcast")))
+
+
 def test_edit_mode_selection_does_not_restart(restarts):
     """Selecting in Edit Mode tags the mesh for a shading update (the selection is drawn), not
     its geometry: no restart; moving the selection, hiding or tagging faces does restart."""
