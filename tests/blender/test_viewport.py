@@ -417,7 +417,7 @@ def test_stop_while_building_returns():
 def _view_engine():
     """The viewport half of the engine (ViewportMixin), without the GPU."""
     from fenestra.engine_viewport import ViewportMixin
-    return type("Engine", (ViewportMixin,), {})()
+    return type("Engine", (ViewportMixin,), {"update_stats": lambda self, *_text: None})()
 
 
 @pytest.fixture
@@ -555,6 +555,44 @@ def test_edit_mode_selection_does_not_restart(restarts):
         assert restarts(lambda: bpy.ops.mesh.hide())
     finally:
         bpy.ops.object.mode_set(mode="OBJECT")
+
+
+def test_view_draw_builds_the_session_with_the_render_settings(empty_file, monkeypatch):
+    """view_draw, as Blender calls it for a 3D view, builds the viewport's Session with the
+    Emission panel's settings: Defensive unchecked gives the strategy's default (None), and
+    checking it rebuilds the Session with the fraction."""
+    import types
+
+    import bpy
+    from fenestra import _core, engine_viewport
+    sessions = []
+    build = _core.Session
+    monkeypatch.setattr(_core, "Session", lambda *a, **k: sessions.append(k) or build(*a, **k))
+    monkeypatch.setattr(engine_viewport, "_Texture", lambda *_a: None)  # no GPU headless
+    scene = scenes.build_blender(empty_file)
+    scene.fenestra.emission = "portal"
+    scene.fenestra.defensive = 0.25
+    context = types.SimpleNamespace(
+        region=types.SimpleNamespace(width=160, height=120),
+        region_data=types.SimpleNamespace(view_matrix=look_at_view((2, 3.5, 1.5), (2, 0, 1.2)),
+                                          window_matrix=perspective(70.0, 160, 120)))
+    view = _view_engine()
+
+    def update_and_draw(builds):
+        depsgraph = bpy.context.evaluated_depsgraph_get()
+        view.view_update(bpy.context, depsgraph)
+        view.view_draw(context, depsgraph)
+        assert _wait(lambda: len(sessions) == builds
+                     and view._vp().state in ("rendering", "done"))
+
+    try:
+        update_and_draw(1)
+        assert sessions[0]["emission"] == "portal" and sessions[0]["defensive"] is None
+        scene.fenestra.use_defensive = True
+        update_and_draw(2)
+        assert sessions[1]["emission"] == "portal" and sessions[1]["defensive"] == 0.25
+    finally:
+        view._stop_viewport()
 
 
 def test_edits_during_a_build_export_once_after_it(empty_file, monkeypatch):
