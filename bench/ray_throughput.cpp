@@ -59,8 +59,10 @@ double replay(RTCScene scene, const std::vector<RayRecord>& rays, int threads) {
 
 int main(int argc, char** argv) {
     if (argc < 2) {
-        std::fprintf(stderr, "usage: %s SCENE.fenestra.json [threads] [passes] [rays_per_pass]\n",
-                     argv[0]);
+        std::fprintf(
+            stderr,
+            "usage: %s SCENE.fenestra.json [threads] [passes] [rays_per_pass] [direct_passes]\n",
+            argv[0]);
         return 2;
     }
     SceneDesc desc = load_scene(argv[1]);
@@ -68,7 +70,8 @@ int main(int argc, char** argv) {
     options.threads = argc > 2 ? std::stoi(argv[2]) : 0;
     const int passes = argc > 3 ? std::stoi(argv[3]) : 20;
     options.rays_per_pass = argc > 4 ? std::stoull(argv[4]) : (1u << 17);
-    options.direct_passes = passes;
+    // Direct light every pass by default; fewer passes isolate the forward rays.
+    options.direct_passes = argc > 5 ? std::stoi(argv[5]) : passes;
 
     Session recorded(desc, std::nullopt, std::nullopt, options);
     std::vector<std::vector<RayRecord>> log;
