@@ -204,11 +204,11 @@ std::vector<std::pair<std::string, double>> PortalAdaptiveEmission::state() cons
         {"cells_with_data", static_cast<double>(learned_->leaves_with_data())},
         {"memory_bytes", static_cast<double>(learned_->memory_bytes())},
         {"memory_bound_bytes", static_cast<double>(learned_->settings().memory_bytes)}};
-    for (auto& [name, value] : state)
+    for (auto& [name, value] : state) {
         for (const auto& [other, add] : through_portals)
             if (name == other) value += add;
-    for (auto& [name, value] : state)
         if (name == "learned") value = value > 0 || learned_->learned() ? 1.0 : 0.0;
+    }
     return state;
 }
 

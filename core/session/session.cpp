@@ -203,7 +203,8 @@ bool Session::run_pass(const std::function<bool()>& stop) {
     if (strategy_->learns()) {  // a pass over the whole film, only where it is used
         std::vector<double> luminance(receivers_.pixel_count()), illuminance(sensor_count());
         for (std::size_t p = 0; p < luminance.size(); ++p) luminance[p] = pixel_mean(p).luminance();
-        for (std::size_t s = 0; s < illuminance.size(); ++s) illuminance[s] = sensor_mean(s);
+        for (std::size_t s = 0; s < illuminance.size(); ++s)
+            illuminance[s] = sensor_estimate(s).mean;
         feedback_weights_ = FeedbackWeights::relative(luminance, illuminance);
     }
     strategy_->end_pass();
@@ -234,9 +235,10 @@ Rgb Session::pixel_mean(std::size_t p) const {
     return forward_.pixel(p) * fwd + direct_.pixel(p) * dir;
 }
 
-double Session::sensor_mean(std::size_t s) const {
-    return estimate(forward_.sensor_sum[s], forward_.sensor_sq[s], double(rays_)).mean +
-           estimate(direct_.sensor_sum[s], direct_.sensor_sq[s], direct_samples_).mean;
+Estimate Session::sensor_estimate(std::size_t s) const {
+    const Estimate f = estimate(forward_.sensor_sum[s], forward_.sensor_sq[s], double(rays_)),
+                   d = estimate(direct_.sensor_sum[s], direct_.sensor_sq[s], direct_samples_);
+    return {f.mean + d.mean, std::sqrt(f.error * f.error + d.error * d.error)};
 }
 
 std::vector<float> Session::luminance_error() const {
@@ -264,18 +266,14 @@ std::vector<float> Session::ray_entries() const {
 std::vector<double> Session::illuminance() const {
     std::lock_guard<std::mutex> lock(results_mutex_);
     std::vector<double> e(sensor_count());
-    for (std::size_t s = 0; s < e.size(); ++s) e[s] = sensor_mean(s);
+    for (std::size_t s = 0; s < e.size(); ++s) e[s] = sensor_estimate(s).mean;
     return e;
 }
 
 std::vector<double> Session::illuminance_error() const {
     std::lock_guard<std::mutex> lock(results_mutex_);
     std::vector<double> e(sensor_count());
-    for (std::size_t s = 0; s < e.size(); ++s) {
-        double a = estimate(forward_.sensor_sum[s], forward_.sensor_sq[s], double(rays_)).error;
-        double b = estimate(direct_.sensor_sum[s], direct_.sensor_sq[s], direct_samples_).error;
-        e[s] = std::sqrt(a * a + b * b);
-    }
+    for (std::size_t s = 0; s < e.size(); ++s) e[s] = sensor_estimate(s).error;
     return e;
 }
 

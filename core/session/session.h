@@ -82,7 +82,8 @@ class Session {
     bool run_pass(const std::function<bool()>& stop);
     // The current estimates; the caller holds results_mutex_.
     Rgb pixel_mean(std::size_t p) const;
-    double sensor_mean(std::size_t s) const;
+    // Forward plus direct light at sensor s: mean and standard error.
+    Estimate sensor_estimate(std::size_t s) const;
 
     SceneDesc desc_;
     SessionOptions options_;
