@@ -28,36 +28,37 @@ std::pair<double, double> AdaptiveEmission::square_point(const EmittedRay& ray) 
     return {dot(offset, frame.s) * inv, dot(offset, frame.t) * inv};
 }
 
-double AdaptiveEmission::learned_density(const EmittedRay& ray) const {
-    const Vec3 v = -ray.direction;
-    const int r = regions_.region_of(ray.source, v);
-    if (r < 0) return 0.0;
-    const auto [x, y] = square_point(ray);
+double AdaptiveEmission::mixture(double base, int region, uint32_t leaf, double direction) const {
+    if (!learned_.learned()) return base;
+    const double daylight =
+        base_.source_probability(Source::Sky) + base_.source_probability(Source::Sun);
     // p(v | region) x the learned density of (region, point) per unit area of the square,
     // whose unit area stands for R².
     const double radius = sources_.disk_radius();
-    return regions_.density(r, v) * learned_.density(r, learned_.leaf(r, x, y)) / (radius * radius);
+    const double learned =
+        region < 0 ? 0.0 : direction * learned_.density(region, leaf) / (radius * radius);
+    return defensive_ * base + (1 - defensive_) * daylight * learned;
 }
 
 double AdaptiveEmission::density(const EmittedRay& ray) const {
     if (!learned_.learned() || ray.source == Source::Surface) return base_.density(ray);
-    const double daylight =
-        base_.source_probability(Source::Sky) + base_.source_probability(Source::Sun);
-    return defensive_ * base_.density(ray) + (1 - defensive_) * daylight * learned_density(ray);
+    const Vec3 v = -ray.direction;
+    const int r = regions_.region_of(ray.source, v);
+    if (r < 0) return mixture(base_.density(ray), r, LearnedDensity::kNoLeaf, 0.0);
+    const auto [x, y] = square_point(ray);
+    return mixture(base_.density(ray), r, learned_.leaf(r, x, y), regions_.density(r, v));
 }
 
-EmittedRay AdaptiveEmission::sample(Rng& rng) const {
+// What density() would look up, each part knows from its own draw: the base its sky cell,
+// the learned part its region and leaf.
+AdaptiveEmission::Drawn AdaptiveEmission::draw(Rng& rng) const {
     EmittedRay ray;
     const double p_sky = base_.source_probability(Source::Sky),
                  p_sun = base_.source_probability(Source::Sun);
     const double u = rng.uniform();
-    if (!learned_.learned()) {
-        ray = base_.sample(rng);
-    } else if (u >= p_sky + p_sun) {
-        ray = base_.sample_source(Source::Surface, rng);
-    } else if (rng.uniform() < defensive_) {
-        ray = base_.sample_source(u < p_sky ? Source::Sky : Source::Sun, rng);
-    } else {
+    int region;
+    double base, direction;
+    if (learned_.learned() && u < p_sky + p_sun && rng.uniform() >= defensive_) {
         const LearnedDensity::Draw d = learned_.sample(rng);
         const DirectionRegions::Draw dir = regions_.sample(d.bin, rng);
         ray.source = d.bin == regions_.sun_region() ? Source::Sun : Source::Sky;
@@ -67,17 +68,39 @@ EmittedRay AdaptiveEmission::sample(Rng& rng) const {
         ray.origin = sources_.scene().center() + (frame.s * d.x + frame.t * d.y) * radius +
                      dir.v * (2 * radius);
         ray.direction = -dir.v;
-    }
-    ray.cell = LearnedDensity::kNoLeaf;
-    if (ray.source == Source::Surface) return ray;  // the base's own weight
-    const int r = regions_.region_of(ray.source, -ray.direction);
-    if (r >= 0) {
+        ray.cell = d.leaf;
+        region = d.bin;
+        // The square's corners lie outside the base's disk.
+        base = d.x * d.x + d.y * d.y <= 1 ? base_.daylight_density(ray.source, dir.sky_cell) : 0.0;
+        direction = regions_.density_in(region, dir.luminance);
+    } else {
+        if (!learned_.learned())
+            ray = base_.sample(rng);
+        else
+            ray = base_.sample_source(u >= p_sky + p_sun ? Source::Surface
+                                      : u < p_sky        ? Source::Sky
+                                                         : Source::Sun,
+                                      rng);
+        if (ray.source == Source::Surface) {
+            ray.cell = LearnedDensity::kNoLeaf;
+            return {ray, base_.density(ray)};
+        }
+        const int sky_cell = static_cast<int>(ray.cell);
+        region = ray.source == Source::Sun ? regions_.sun_region()
+                                           : regions_.region_of_sky_cell(sky_cell);
         const auto [x, y] = square_point(ray);
-        ray.cell = learned_.leaf(r, x, y);
+        ray.cell = learned_.leaf(region, x, y);
+        base = base_.daylight_density(ray.source, sky_cell);
+        direction = regions_.density_in(region, ray.radiance.luminance());
     }
-    const double m = density(ray);
-    ray.flux = m > 0 ? ray.radiance / m : Rgb();
-    return ray;
+    return {ray, mixture(base, region, ray.cell, direction)};
+}
+
+EmittedRay AdaptiveEmission::sample(Rng& rng) const {
+    Drawn d = draw(rng);
+    if (d.ray.source != Source::Surface)
+        d.ray.flux = d.density > 0 ? d.ray.radiance / d.density : Rgb();
+    return d.ray;
 }
 
 std::vector<std::pair<std::string, double>> AdaptiveEmission::state() const {

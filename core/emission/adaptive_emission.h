@@ -26,6 +26,13 @@ class AdaptiveEmission : public EmissionStrategy {
     std::string name() const override { return "adaptive"; }
     EmittedRay sample(Rng& rng) const override;
     double density(const EmittedRay& ray) const override;
+    // A ray and its density here, for strategies that mix this one in. A daylight ray's flux
+    // is not set yet (sample() sets it); an emitting surface's is the base's own.
+    struct Drawn {
+        EmittedRay ray;
+        double density;
+    };
+    Drawn draw(Rng& rng) const;
     void feedback(const EmittedRay& ray, double sum_a2) override {
         learned_.record(ray.cell, sum_a2);
     }
@@ -36,7 +43,9 @@ class AdaptiveEmission : public EmissionStrategy {
   private:
     // Position of a daylight ray across its direction, in the square [-1, 1]² of the disk.
     std::pair<double, double> square_point(const EmittedRay& ray) const;
-    double learned_density(const EmittedRay& ray) const;  // per projected area x solid angle
+    // The density (per projected area x solid angle) from the base's density of the ray and
+    // where the learned part would draw it: region (-1: nowhere), leaf, p(v | region).
+    double mixture(double base, int region, uint32_t leaf, double direction) const;
 
     const LightSources& sources_;
     UniformEmission base_;

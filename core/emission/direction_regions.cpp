@@ -46,7 +46,7 @@ int DirectionRegions::region_of(Source source, Vec3 v) const {
 DirectionRegions::Draw DirectionRegions::sample(int r, Rng& rng) const {
     if (r == sun_region_) {
         const Sun& sun = *sources_.sun();
-        return {sun.sample(rng.uniform(), rng.uniform()), sun.luminance()};
+        return {sun.sample(rng.uniform(), rng.uniform()), sun.luminance(), -1};
     }
     const Region& region = regions_[r];
     const int c = region.sky_cells[region.cell_choice.sample(rng.uniform())];
@@ -54,18 +54,20 @@ DirectionRegions::Draw DirectionRegions::sample(int r, Rng& rng) const {
     do {
         d = sources_.sky()->sample_in_cell(c, rng.uniform(), rng.uniform());
     } while (rng.uniform() * cell_max_luminance_[c] >= d.luminance);
-    return {d.v, d.luminance};
+    return {d.v, d.luminance, c};
 }
 
 double DirectionRegions::density(int r, Vec3 v) const {
-    if (r == sun_region_) {
-        const Sun& sun = *sources_.sun();
-        return sun.contains(v) ? 1.0 / sun.solid_angle() : 0.0;
-    }
+    if (r == sun_region_) return sources_.sun()->contains(v) ? density_in(r, 0.0) : 0.0;
     const Sky& sky = *sources_.sky();
     const int c = sky.cell_of(v);
     if (c < 0 || region_of_sky_cell_[c] != r) return 0.0;
-    return sky.luminance(v) / regions_[r].radiance_integral;
+    return density_in(r, sky.luminance(v));
+}
+
+double DirectionRegions::density_in(int r, double luminance) const {
+    if (r == sun_region_) return 1.0 / sources_.sun()->solid_angle();
+    return luminance / regions_[r].radiance_integral;
 }
 
 }  // namespace fenestra

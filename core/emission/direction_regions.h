@@ -24,10 +24,14 @@ class DirectionRegions {
     struct Draw {
         Vec3 v;
         double luminance;
+        int sky_cell = -1;  // the sky table's cell holding v; -1 for the sun
     };
     Draw sample(int r, Rng& rng) const;
     // p(v | r) of sample(), per solid angle: g(v) / ∫_r g dω (the sun: uniform on its disc).
     double density(int r, Vec3 toward_source) const;
+    // The same for a direction known to lie in r, from its luminance g(v): no lookups.
+    double density_in(int r, double luminance) const;
+    int region_of_sky_cell(int cell) const { return region_of_sky_cell_[cell]; }
 
   private:
     struct Region {

@@ -141,9 +141,12 @@ EmittedRay PortalAdaptiveEmission::propose_learned(Rng& rng) const {
 EmittedRay PortalAdaptiveEmission::sample(Rng& rng) const {
     if (portal_.portals().empty()) return adaptive_->sample(rng);
     if (rng.uniform() >= kAdaptiveShare) return sample_through_portals(rng);
-    EmittedRay ray = adaptive_->sample(rng);
+    auto [ray, adaptive_density] = adaptive_->draw(rng);
     ray.part = kAdaptivePart;
-    const double m = density(ray);
+    std::vector<PortalCrossing> crossings;
+    portal_.portals().crossings(ray.origin, ray.direction, &crossings);
+    const double m = kAdaptiveShare * adaptive_density +
+                     (1 - kAdaptiveShare) * through_portals_density(ray, crossings);
     ray.flux = m > 0 ? ray.radiance / m : Rgb();
     return ray;
 }

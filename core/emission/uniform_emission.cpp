@@ -50,16 +50,19 @@ double UniformEmission::density(const EmittedRay& ray) const {
     if (ray.source == Source::Surface) return sources_.surface_density(ray, source_choice_.pmf(2));
     const Vec3 v = -ray.direction;
     if (sources_.offset_from_center(ray.origin, v) > sources_.disk_radius()) return 0.0;
-    const double per_area = 1.0 / sources_.disk_area();
     if (ray.source == Source::Sky) {
-        const Sky& sky = *sources_.sky();
-        int cell = sky.cell_of(v);
-        if (cell < 0) return 0.0;
-        return source_choice_.pmf(0) * sources_.sky_cells().pmf(cell) / sky.cell_solid_angle(cell) *
-               per_area;
+        const int cell = sources_.sky()->cell_of(v);
+        return cell < 0 ? 0.0 : daylight_density(Source::Sky, cell);
     }
-    const Sun& sun = *sources_.sun();
-    return sun.contains(v) ? source_choice_.pmf(1) / sun.solid_angle() * per_area : 0.0;
+    return sources_.sun()->contains(v) ? daylight_density(Source::Sun, 0) : 0.0;
+}
+
+double UniformEmission::daylight_density(Source source, int sky_cell) const {
+    const double per_area = 1.0 / sources_.disk_area();
+    if (source == Source::Sky)
+        return source_choice_.pmf(0) * sources_.sky_cells().pmf(sky_cell) /
+               sources_.sky()->cell_solid_angle(sky_cell) * per_area;
+    return source_choice_.pmf(1) / sources_.sun()->solid_angle() * per_area;
 }
 
 }  // namespace fenestra

@@ -18,6 +18,9 @@ class UniformEmission : public EmissionStrategy {
     double source_probability(Source source) const {
         return source_choice_.pmf(static_cast<std::size_t>(source));
     }
+    // density() of a daylight ray known to start on the disk, in sky cell `sky_cell` (unused
+    // for the sun) or inside the sun's disc: no lookups, for rays drawn just now.
+    double daylight_density(Source source, int sky_cell) const;
 
   private:
     EmittedRay sample_daylight(Source source, Rng& rng) const;
