@@ -74,8 +74,11 @@ def main() -> None:
         path = str(ROOT / file)
         ref = reference(Strategy(ref_emission, path, ref_emission), args.reference_seconds,
                         RESULTS, camera_only=True)
-        runs = compare([Strategy(e, path, e) for e in strategies], ref, args.seconds, args.step,
-                       camera_only=True)
+        # Each learned strategy also with guided bounces (core/transport/bounce_guide.h).
+        rows = [Strategy(e, path, e) for e in strategies]
+        rows += [Strategy(f"{e} + guiding", path, e, guiding=True) for e in strategies
+                 if "adaptive" in e]
+        runs = compare(rows, ref, args.seconds, args.step, camera_only=True)
         learn = {e: f"{learn_seconds(file, e, args.seconds):.1f} s" for e in strategies
                  if "adaptive" in e}
         png = plot(name, runs)

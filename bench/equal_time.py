@@ -30,6 +30,7 @@ class Strategy:
     scene: str           # scene file
     emission: str
     defensive: float | None = None
+    guiding: bool = False  # guided diffuse bounces (Session(guiding=True))
 
 
 @dataclasses.dataclass
@@ -60,11 +61,12 @@ def region_of(scene) -> tuple[int, int, int, int]:
     return scene.region
 
 
-def session(scene_file: str, emission: str, defensive: float | None, seed: int,
+def session(strategy: Strategy, seed: int,
             camera_only: bool) -> tuple[fx.Session, tuple[int, int, int, int]]:
-    scene = fx.load_scene(scene_file)
-    s = fx.Session(scene, sensors=NO_SENSORS if camera_only else None, emission=emission,
-                   defensive=defensive, seed=seed)
+    scene = fx.load_scene(strategy.scene)
+    s = fx.Session(scene, sensors=NO_SENSORS if camera_only else None,
+                   emission=strategy.emission, defensive=strategy.defensive, seed=seed,
+                   guiding=strategy.guiding)
     return s, region_of(scene)
 
 
@@ -87,14 +89,14 @@ def reference(strategy: Strategy, seconds: float, cache_dir: pathlib.Path,
     everything it depends on (the scene's digest, strategy, time, receivers)."""
     stem = pathlib.Path(strategy.scene).name.removesuffix(".fenestra.json")
     key = (f"{stem}_{scene_digest(strategy.scene)}_{strategy.emission.replace('+', '_')}"
-           f"_{strategy.defensive}_{seconds:g}s{'_camera' if camera_only else ''}")
+           f"_{strategy.defensive}{'_guided' if strategy.guiding else ''}_{seconds:g}s"
+           f"{'_camera' if camera_only else ''}")
     cache = cache_dir / f"{key}_halves.npy"
     cache_dir.mkdir(parents=True, exist_ok=True)
     if not cache.exists():
         halves = []
         for seed in (12345, 54321):
-            s, region = session(strategy.scene, strategy.emission, strategy.defensive, seed,
-                                camera_only)
+            s, region = session(strategy, seed, camera_only)
             s.run(seconds=seconds / 2)
             halves.append(region_image(s, region))
         np.save(cache, np.stack(halves))
@@ -109,7 +111,7 @@ def compare(strategies: list[Strategy], ref: Reference, seconds: float, step: fl
     for st in strategies:
         squared, means, curve = [], [], []
         for seed in SEEDS:
-            s, region = session(st.scene, st.emission, st.defensive, seed, camera_only)
+            s, region = session(st, seed, camera_only)
             while s.stats()["seconds"] < seconds:
                 s.run(seconds=min(step or seconds, seconds - s.stats()["seconds"] + 1e-3))
                 if seed == SEEDS[0]:

@@ -23,6 +23,7 @@ add_library(fenestra_core STATIC
   emission/adaptive_emission.cpp
   emission/portal_adaptive_emission.cpp
   emission/emission_factory.cpp
+  transport/bounce_guide.cpp
   transport/light_tracer.cpp
   transport/direct_light.cpp
   session/session.cpp

@@ -344,7 +344,7 @@ PYBIND11_MODULE(_core, m) {
         .def(py::init([](const SceneDesc& scene, std::optional<Camera> camera,
                          std::optional<Sensors> sensors, std::string emission,
                          std::optional<double> defensive, uint64_t seed, int threads,
-                         uint64_t rays_per_pass, int sky_samples, int direct_passes) {
+                         uint64_t rays_per_pass, int sky_samples, int direct_passes, bool guiding) {
                  SessionOptions o;
                  o.emission = std::move(emission);
                  o.defensive = defensive;
@@ -353,6 +353,7 @@ PYBIND11_MODULE(_core, m) {
                  o.rays_per_pass = rays_per_pass;
                  o.sky_samples = sky_samples;
                  o.direct_passes = direct_passes;
+                 o.guiding = guiding;
                  py::gil_scoped_release release;  // building the BVH and tables can take a while
                  return std::make_unique<Session>(scene, std::move(camera), std::move(sensors), o);
              }),
@@ -361,7 +362,8 @@ PYBIND11_MODULE(_core, m) {
              py::arg("seed") = 0, py::arg("threads") = 0,
              py::arg("rays_per_pass") = SessionOptions{}.rays_per_pass,
              py::arg("sky_samples") = SessionOptions{}.sky_samples,
-             py::arg("direct_passes") = SessionOptions{}.direct_passes)
+             py::arg("direct_passes") = SessionOptions{}.direct_passes,
+             py::arg("guiding") = SessionOptions{}.guiding)
         .def(
             "run",
             [](Session& s, std::optional<int> passes, std::optional<double> seconds) {

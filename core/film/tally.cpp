@@ -55,17 +55,42 @@ void RayScratch::add_sensor(int sensor, double lux) {
     if (!(lux > 0)) return;
     if (sensor_value_[sensor] == 0.0) sensors_touched_.push_back(sensor);
     sensor_value_[sensor] += lux;
+    sensor_samples_.push_back({sensor, vertex_, lux});
 }
 
-double RayScratch::fold_into(Tally& tally, const FeedbackWeights& weights) {
+void RayScratch::record_bounces(const FeedbackWeights& weights,
+                                std::vector<BounceGuide::Record>& out) {
+    // An emitting surface's own light at the sensors (vertex -1) follows no bounce.
+    later_.assign(vertex_ + 2, 0.0);
+    for (const PixelSample& s : pixels_) {
+        const double y = s.value.luminance();
+        if (s.vertex >= 0) later_[s.vertex] += weights.pixel[s.pixel] * y * y;
+    }
+    for (const SensorSample& s : sensor_samples_)
+        if (s.vertex >= 0) later_[s.vertex] += weights.sensor[s.sensor] * s.lux * s.lux;
+    // later_[k]: what vertices k and beyond added; a bounce at k is followed by k + 1.
+    for (int k = vertex_; k-- > 0;) later_[k] += later_[k + 1];
+    for (const Bounce& b : bounces_) {
+        const double v = later_[b.vertex + 1] * b.pdf_per_flux * b.pdf_per_flux;
+        out.push_back({b.slot, static_cast<float>(std::min(v, 1e38))});  // finite as a float
+    }
+}
+
+double RayScratch::fold_into(Tally& tally, const FeedbackWeights& weights,
+                             std::vector<BounceGuide::Record>* guide_records) {
+    if (guide_records && weights.ready && !bounces_.empty())
+        record_bounces(weights, *guide_records);
+    bounces_.clear();
+    sensor_samples_.clear();
+    vertex_ = -1;
     if (pixels_.empty() && sensors_touched_.empty()) return 0.0;
     double sum_sq = 0;
     std::sort(pixels_.begin(), pixels_.end(),
-              [](const auto& a, const auto& b) { return a.first < b.first; });
+              [](const auto& a, const auto& b) { return a.pixel < b.pixel; });
     for (std::size_t i = 0; i < pixels_.size();) {
-        int p = pixels_[i].first;
+        int p = pixels_[i].pixel;
         Rgb v;
-        for (; i < pixels_.size() && pixels_[i].first == p; ++i) v += pixels_[i].second;
+        for (; i < pixels_.size() && pixels_[i].pixel == p; ++i) v += pixels_[i].value;
         if (tally.pixel_sq[p] == 0.0) tally.touched.push_back(static_cast<uint32_t>(p));
         tally.pixel_rgb[3 * p] += v.r;
         tally.pixel_rgb[3 * p + 1] += v.g;

@@ -7,6 +7,7 @@
 
 #include "film/feedback_weights.h"
 #include "math/vec3.h"
+#include "transport/bounce_guide.h"
 
 namespace fenestra {
 
@@ -51,18 +52,46 @@ Estimate estimate(double sum, double sum_sq, double n);
 class alignas(64) RayScratch {
   public:
     explicit RayScratch(std::size_t sensors) : sensor_value_(sensors, 0.0) {}
-    void add_pixel(int pixel, Rgb value) { pixels_.emplace_back(pixel, value); }
+    // Each diffuse vertex opens with this, so that guided bounces learn what came after them.
+    void begin_vertex() { ++vertex_; }
+    void add_pixel(int pixel, Rgb value) { pixels_.push_back({pixel, vertex_, value}); }
     void add_sensor(int sensor, double lux);
     // The pixel that sees the ray's first diffuse vertex (it also got that vertex's add_pixel).
     void set_entry(int pixel) { entry_ = pixel; }
+    // A bounce drawn by BounceGuide at the current vertex: its slot, the luminance of the flux
+    // leaving the vertex before the direction's weight, and the density it was drawn with.
+    void add_guided_bounce(uint32_t slot, double flux, double pdf) {
+        bounces_.push_back({slot, vertex_, pdf / flux});
+    }
     // Folds the ray into `tally` and clears; returns Σ w_P y_P² over the receivers it reached.
-    double fold_into(Tally& tally, const FeedbackWeights& weights);
+    // With `guide_records`, appends each guided bounce's feedback: Σ w y² of what the later
+    // vertices added (per vertex, cross terms left out) times (pdf / flux)².
+    double fold_into(Tally& tally, const FeedbackWeights& weights,
+                     std::vector<BounceGuide::Record>* guide_records = nullptr);
 
   private:
-    std::vector<std::pair<int, Rgb>> pixels_;
+    void record_bounces(const FeedbackWeights& weights, std::vector<BounceGuide::Record>& out);
+
+    struct PixelSample {
+        int pixel, vertex;
+        Rgb value;
+    };
+    struct SensorSample {
+        int sensor, vertex;
+        double lux;
+    };
+    struct Bounce {
+        uint32_t slot;
+        int vertex;
+        double pdf_per_flux;
+    };
+    std::vector<PixelSample> pixels_;
     std::vector<double> sensor_value_;
     std::vector<int> sensors_touched_;
-    int entry_ = -1;
+    std::vector<SensorSample> sensor_samples_;  // by vertex, for record_bounces
+    std::vector<Bounce> bounces_;
+    std::vector<double> later_;  // per vertex, scratch for record_bounces
+    int entry_ = -1, vertex_ = -1;
 };
 
 }  // namespace fenestra

@@ -51,6 +51,8 @@ Scene::Scene(const SceneDesc& desc)
         lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
         hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
     }
+    lo_ = lo;
+    hi_ = hi;
     center_ = (lo + hi) * 0.5;
     radius_ = std::max(1e-3, 0.5 * length(hi - lo));
     // About 30 float ulps at the scene's largest coordinate.

@@ -50,6 +50,8 @@ class Scene {
     const std::vector<uint32_t>& emitter_triangles() const { return emitters_; }
     int32_t portal_tag(uint32_t triangle) const { return portal_tags_[triangle]; }
 
+    Vec3 lo() const { return lo_; }  // the box around every vertex
+    Vec3 hi() const { return hi_; }
     Vec3 center() const { return center_; }
     double radius() const { return radius_; }
     // Offset that keeps a ray from finding the surface it leaves, for this scene's scale.
@@ -73,7 +75,7 @@ class Scene {
     std::vector<double> areas_;
     std::vector<uint32_t> emitters_;
     bool has_glass_ = false;
-    Vec3 center_;
+    Vec3 lo_, hi_, center_;
     double radius_ = 0, epsilon_ = 0;
     std::vector<std::vector<RayRecord>>* ray_log_ = nullptr;
 };

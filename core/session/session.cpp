@@ -46,7 +46,10 @@ Session::Session(const SceneDesc& scene, std::optional<Camera> camera,
                                 sensors ? sensors : desc_.sensors)),
       sources_(scene_, desc_.sky, desc_.sun),
       strategy_(make_emission(options_.emission, sources_, options_.defensive)),
-      tracer_(scene_, receivers_),
+      guide_(options_.guiding ? std::optional<BounceGuide>(std::in_place, scene_.lo(), scene_.hi(),
+                                                           BounceGuide::Settings{})
+                              : std::nullopt),
+      tracer_(scene_, receivers_, guide_ ? &*guide_ : nullptr),
       direct_light_(sources_, receivers_, options_.sky_samples),
       arena_(arena_threads(options_.threads)),
       feedback_weights_(receivers_.pixel_count(), receivers_.sensors.size()) {
@@ -62,6 +65,7 @@ Session::Session(const SceneDesc& scene, std::optional<Camera> camera,
     const int chunks = arena_.max_concurrency();
     chunk_tallies_.assign(chunks, Tally(pixels, sensors_n));
     chunk_scratch_.assign(chunks, RayScratch(sensors_n));
+    chunk_guide_records_.resize(chunks);
     direct_stage_ = forward_ = direct_ = Tally(pixels, sensors_n);
 }
 
@@ -125,6 +129,8 @@ bool Session::run_pass(const std::function<bool()>& stop) {
                 for (int c = range.begin(); c != range.end(); ++c) {
                     Tally& tally = chunk_tallies_[c];  // empty: drained or cleared
                     RayScratch& scratch = chunk_scratch_[c];
+                    std::vector<BounceGuide::Record>* records =
+                        guide_ ? &chunk_guide_records_[c] : nullptr;
                     Rng rng(pass_seed, static_cast<uint64_t>(c));
                     for (uint64_t i = n * c / chunks; i < n * (c + 1) / chunks; ++i) {
                         if (i % kStopCheckInterval == 0 && (aborted || stop())) {
@@ -133,7 +139,7 @@ bool Session::run_pass(const std::function<bool()>& stop) {
                         }
                         EmittedRay ray = strategy_->sample(rng);
                         tracer_.trace(ray, rng, scratch);
-                        const double sum_sq = scratch.fold_into(tally, feedback_weights_);
+                        const double sum_sq = scratch.fold_into(tally, feedback_weights_, records);
                         const double g_over_p = ray.flux_luminance();
                         // Every ray, zero or not: learned means count the rays that missed.
                         // None before there are weights: its zeros would only dilute them.
@@ -148,6 +154,7 @@ bool Session::run_pass(const std::function<bool()>& stop) {
     // A discarded pass leaves the chunk tallies empty for the next one.
     auto discard = [&] {
         for (Tally& t : chunk_tallies_) t.clear();
+        for (auto& r : chunk_guide_records_) r.clear();
         return false;
     };
     if (aborted) return discard();
@@ -200,7 +207,7 @@ bool Session::run_pass(const std::function<bool()>& stop) {
     rays_ += n;
     ++passes_;
     useful_per_pass_.push_back(n ? static_cast<double>(useful) / n : 0.0);
-    if (strategy_->learns()) {  // a pass over the whole film, only where it is used
+    if (strategy_->learns() || guide_) {  // a pass over the whole film, only where it is used
         std::vector<double> luminance(receivers_.pixel_count()), illuminance(sensor_count());
         for (std::size_t p = 0; p < luminance.size(); ++p) luminance[p] = pixel_mean(p).luminance();
         for (std::size_t s = 0; s < illuminance.size(); ++s)
@@ -208,6 +215,12 @@ bool Session::run_pass(const std::function<bool()>& stop) {
         feedback_weights_ = FeedbackWeights::relative(luminance, illuminance);
     }
     strategy_->end_pass();
+    if (guide_) {
+        std::vector<const std::vector<BounceGuide::Record>*> records;
+        for (const auto& r : chunk_guide_records_) records.push_back(&r);
+        guide_->update(records);  // in chunk order: the same sums whatever the scheduling
+        for (auto& r : chunk_guide_records_) r.clear();
+    }
     return true;
 }
 
@@ -299,6 +312,12 @@ SessionStats Session::stats() const {
     s.warnings = warnings_;
     for (const auto& w : strategy_->warnings()) s.warnings.push_back(w);
     s.emission_state = strategy_->state();
+    if (guide_)
+        for (auto [name, value] :
+             {std::pair<const char*, double>{"guide_cells_with_data", guide_->cells_with_data()},
+              {"guide_cells_guiding", guide_->guiding_cells()},
+              {"guide_memory_bytes", guide_->memory_bytes()}})
+            s.emission_state.emplace_back(name, value);
     return s;
 }
 

@@ -33,6 +33,7 @@ struct SessionOptions {
     uint64_t rays_per_pass = 1 << 16;
     int sky_samples = 1024;  // sky directions per sensor per direct pass
     int direct_passes = 64;  // passes that also gather direct light, then it is done
+    bool guiding = false;    // learn where diffuse bounces should go (BounceGuide)
 };
 
 struct SessionStats {
@@ -91,6 +92,7 @@ class Session {
     Receivers receivers_;
     LightSources sources_;
     std::unique_ptr<EmissionStrategy> strategy_;
+    std::optional<BounceGuide> guide_;
     LightTracer tracer_;
     DirectLight direct_light_;
     tbb::task_arena arena_;
@@ -99,6 +101,7 @@ class Session {
     // own random stream, so results depend on the seed and thread count only.
     std::vector<Tally> chunk_tallies_;
     std::vector<RayScratch> chunk_scratch_;
+    std::vector<std::vector<BounceGuide::Record>> chunk_guide_records_;
     FeedbackWeights feedback_weights_;  // from the estimates after the last pass
     Tally direct_stage_;
 

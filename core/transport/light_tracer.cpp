@@ -21,8 +21,8 @@ Vec3 reflect(Vec3 d, Vec3 n) {
 
 }  // namespace
 
-LightTracer::LightTracer(const Scene& scene, const Receivers& receivers)
-    : scene_(scene), receivers_(receivers) {
+LightTracer::LightTracer(const Scene& scene, const Receivers& receivers, const BounceGuide* guide)
+    : scene_(scene), receivers_(receivers), guide_(guide) {
     const Sensors& sensors = receivers_.sensors;
     std::map<std::tuple<double, double, double>, std::vector<std::pair<double, int>>> by_normal;
     for (std::size_t s = 0; s < sensors.size(); ++s) {
@@ -110,6 +110,7 @@ void LightTracer::trace(const EmittedRay& ray, Rng& rng, RayScratch& out) const 
         Vec3 side = dot(dir, hit.normal) < 0 ? hit.normal : -hit.normal;
         Vec3 x = hit.point + side * scene_.epsilon();
         Rgb reflected = flux * m.reflectance;
+        out.begin_vertex();
         const int pixel = connect_to_camera(x, side, reflected / kPi, out);
         // Where the ray entered the visible scene: its first diffuse vertex, past any glass.
         if (first_diffuse && pixel >= 0) out.set_entry(pixel);
@@ -118,7 +119,16 @@ void LightTracer::trace(const EmittedRay& ray, Rng& rng, RayScratch& out) const 
         double survive = std::min(1.0, m.reflectance.max());
         if (rng.uniform() >= survive) return;
         flux = reflected / survive;
-        dir = Frame(side).to_world(sample_cosine_hemisphere(rng));
+        if (guide_) {
+            const BounceGuide::Draw g = guide_->sample(x, side, rng);
+            out.add_guided_bounce(g.slot, flux.luminance(), g.pdf);
+            const double cos_out = dot(g.direction, side);
+            if (cos_out <= 0) return;  // drawn into the surface: carries nothing
+            flux *= cos_out / (kPi * g.pdf);
+            dir = g.direction;
+        } else {
+            dir = Frame(side).to_world(sample_cosine_hemisphere(rng));
+        }
         origin = x;
         tnear = 0;
     }

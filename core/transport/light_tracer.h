@@ -7,13 +7,15 @@
 #include "film/tally.h"
 #include "math/rng.h"
 #include "scene/scene.h"
+#include "transport/bounce_guide.h"
 #include "transport/receivers.h"
 
 namespace fenestra {
 
 class LightTracer {
   public:
-    LightTracer(const Scene& scene, const Receivers& receivers);
+    // With a guide, diffuse bounces draw their directions from it (else cosine-weighted).
+    LightTracer(const Scene& scene, const Receivers& receivers, const BounceGuide* guide = nullptr);
     void trace(const EmittedRay& ray, Rng& rng, RayScratch& out) const;
 
   private:
@@ -26,6 +28,7 @@ class LightTracer {
 
     const Scene& scene_;
     const Receivers& receivers_;
+    const BounceGuide* guide_;
     // Sensors that share a normal n, by increasing n·p. A point x is in front of those with
     // n·p < n·x only, a prefix of the list: most vertices (the floor, the ground outside)
     // face no sensor and skip the loop.

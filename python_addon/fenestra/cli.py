@@ -19,6 +19,9 @@ def _parser() -> argparse.ArgumentParser:
                    choices=["uniform", "portal", "adaptive", "portal+adaptive"])
     r.add_argument("--defensive", type=float, default=None,
                    help="fraction of rays emitted by `uniform` (default: the strategy's)")
+    r.add_argument("--guiding", action="store_true",
+                   help="learn where diffuse bounces should go (helps light through narrow "
+                        "openings after a bounce, e.g. a gap under a door)")
     r.add_argument("--seconds", type=float, default=None, help="time budget")
     r.add_argument("--passes", type=int, default=None, help="pass budget")
     r.add_argument("--seed", type=int, default=0)
@@ -48,7 +51,8 @@ def render(args: argparse.Namespace) -> int:
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     session = fx.Session(scene, emission=args.emission, defensive=args.defensive, seed=args.seed,
-                         threads=args.threads, rays_per_pass=args.rays_per_pass)
+                         threads=args.threads, rays_per_pass=args.rays_per_pass,
+                         guiding=args.guiding)
     passes = args.passes if args.passes is not None else (None if args.seconds else 16)
     start = time.monotonic()
     log = []

@@ -33,6 +33,11 @@ class FenestraRenderSettings(bpy.types.PropertyGroup):
     defensive: FloatProperty(name="Fraction", min=0.0, max=1.0, default=0.1, subtype="FACTOR",
                              description="Fraction of rays from the fallback strategy: uniform "
                                          "for portal and adaptive, portal for portal+adaptive")
+    guiding: BoolProperty(
+        name="Guide Bounces", default=False,
+        description="Learn where diffuse bounces should go, so light that reaches the view "
+                    "only through a narrow opening after a bounce (a gap under a door) "
+                    "converges sooner. Unbiased; each ray costs a little more")
     seed: IntProperty(name="Seed", min=0, default=0,
                       description="Random seed; same seed and threads give the same image")
     threads: IntProperty(name="Threads", min=0, default=0, description="0: all cores")

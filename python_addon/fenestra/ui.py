@@ -80,6 +80,7 @@ class RENDER_PT_fenestra_emission(_EnginePanel, bpy.types.Panel):
         sub = row.row()
         sub.active = s.use_defensive
         sub.prop(s, "defensive", text="")
+        layout.prop(s, "guiding")
         col = layout.column()
         col.prop(s, "sky_samples")
         col.prop(s, "direct_passes")

@@ -134,6 +134,21 @@ def test_engine_render_ends_the_result_when_publishing_fails(empty_file, monkeyp
     assert read_exr(path)["ViewLayer.Luminance.X"].mean() > 0
 
 
+@pytest.fixture
+def sessions(monkeypatch):
+    """Every Session the add-on builds, as (keyword arguments, session)."""
+    from fenestra import _core
+    built = []
+    build = _core.Session
+
+    def recording(*args, **kwargs):
+        built.append((kwargs, build(*args, **kwargs)))
+        return built[-1][1]
+
+    monkeypatch.setattr(_core, "Session", recording)
+    return built
+
+
 def test_sensor_csv(empty_file, tmp_path):
     import bpy
     scenes.build_blender(empty_file, passes=2)
@@ -167,7 +182,7 @@ def test_every_emission_renders(empty_file, emission):
 @pytest.mark.parametrize("use_defensive, fraction, expected",
                          [(False, 0.25, None), (True, 0.25, 0.25), (True, 0.0, 0.0),
                           (True, 1.0, 1.0)])
-def test_defensive_reaches_the_session(empty_file, monkeypatch, emission, use_defensive,
+def test_defensive_reaches_the_session(empty_file, sessions, emission, use_defensive,
                                        fraction, expected):
     """The Emission panel's Defensive setting is what the final render's Session gets:
     unchecked, None (the strategy's own default) whatever the fraction says; checked, the
@@ -175,16 +190,7 @@ def test_defensive_reaches_the_session(empty_file, monkeypatch, emission, use_de
     useful fraction, which portal's own default keeps far higher in this room (portal+adaptive
     falls back to portal, not uniform)."""
     import bpy
-    from fenestra import _core
     from fenestra.engine import session_options
-    sessions = []
-    build = _core.Session
-
-    def recording(*args, **kwargs):
-        sessions.append((kwargs, build(*args, **kwargs)))
-        return sessions[-1][1]
-
-    monkeypatch.setattr(_core, "Session", recording)
     scene = scenes.build_blender(empty_file, passes=1, rays_per_pass=1 << 12)
     settings = scene.fenestra
     settings.emission = emission
@@ -201,6 +207,20 @@ def test_defensive_reaches_the_session(empty_file, monkeypatch, emission, use_de
     if emission == "portal":
         useful = session.stats()["useful_fraction"]
         assert (useful < 0.05) == (expected == 1.0), useful
+
+
+def test_guiding_reaches_the_session(empty_file, sessions):
+    """The Emission panel's Guide Bounces checkbox is what the final render's Session gets,
+    and the guide learns during the render."""
+    import bpy
+    scene = scenes.build_blender(empty_file, passes=3, rays_per_pass=1 << 14)
+    scene.fenestra.emission = "adaptive"
+    scene.fenestra.guiding = True
+    bpy.ops.render.render()
+    assert len(sessions) == 1
+    kwargs, session = sessions[0]
+    assert kwargs["guiding"] is True
+    assert session.stats()["emission_state"]["guide_cells_with_data"] > 0
 
 
 def test_no_camera_is_reported(empty_file):

@@ -26,6 +26,18 @@ def agree(a, sa, b, sb, sigmas=4.0):
     return abs(a - b) <= sigmas * np.hypot(sa, sb)
 
 
+def assert_sessions_agree(a, b, region, max_rel_sigma, labels=("a", "b")):
+    """a and b agree within 4σ on the region's mean, each with a relative σ below
+    max_rel_sigma (so that agreeing means something), and at every sensor."""
+    (ma, sa), (mb, sb) = region_estimate(a, region), region_estimate(b, region)
+    print(f"region: {labels[0]} {ma:.3f} ± {sa:.3f}, {labels[1]} {mb:.3f} ± {sb:.3f}")
+    assert sa < max_rel_sigma * ma and sb < max_rel_sigma * mb, (ma, sa, mb, sb)
+    assert agree(ma, sa, mb, sb), (ma, sa, mb, sb)
+    ea, sea = a.illuminance(), a.illuminance_error()
+    eb, seb = b.illuminance(), b.illuminance_error()
+    assert np.all(np.abs(ea - eb) <= 4 * np.hypot(sea, seb)), np.abs(ea - eb) / np.hypot(sea, seb)
+
+
 def test_adaptive_agrees_with_uniform_on_the_daylit_room():
     """Region and every sensor within 4σ of `uniform`, the density rebuilt after every one of
     the passes, including the sky light reflected by the ground before it enters."""
@@ -38,13 +50,8 @@ def test_adaptive_agrees_with_uniform_on_the_daylit_room():
     st = runs["adaptive"].stats()
     assert st["passes"] == 150 and st["emission_state"]["learned"] == 1.0
     assert st["emission_state"]["cells"] > 9 * 36 * 16, "the position trees never refined"
-    (ua, sua), (ad, sad) = (region_estimate(runs[e], scene.region) for e in ("uniform", "adaptive"))
-    print(f"region: uniform {ua:.2f} ± {sua:.2f}, adaptive {ad:.2f} ± {sad:.2f}")
-    assert sua < 0.02 * ua and sad < 0.02 * ad
-    assert agree(ua, sua, ad, sad), (ua, sua, ad, sad)
-    eu, seu = runs["uniform"].illuminance(), runs["uniform"].illuminance_error()
-    ea, sea = runs["adaptive"].illuminance(), runs["adaptive"].illuminance_error()
-    assert np.all(np.abs(eu - ea) <= 4 * np.hypot(seu, sea)), np.abs(eu - ea) / np.hypot(seu, sea)
+    assert_sessions_agree(runs["uniform"], runs["adaptive"], scene.region, 0.02,
+                          ("uniform", "adaptive"))
 
 
 def test_learned_density_concentrates_on_the_inner_room():

@@ -62,7 +62,7 @@ def sphere_layout():
     return vertices, triangles, patch, float(areas[patch].sum()), points, normals
 
 
-def render_sphere(rho, rays_per_pass, passes, seed=3):
+def render_sphere(rho, rays_per_pass, passes, seed=3, guiding=False):
     vertices, triangles, patch, patch_area, points, normals = sphere_layout()
     scene = fx.Scene()
     scene.add_mesh(vertices, triangles[~patch], material=fx.Diffuse(rho), name="wall")
@@ -72,7 +72,7 @@ def render_sphere(rho, rays_per_pass, passes, seed=3):
     scene.sky = None
     scene.sun = None
     session = fx.Session(scene, sensors=fx.Sensors(points, normals), emission="uniform",
-                         seed=seed, rays_per_pass=rays_per_pass)
+                         seed=seed, rays_per_pass=rays_per_pass, guiding=guiding)
     session.run(passes=passes)
     # The patch emits from both sides; only the inner side's flux pi L A stays in the sphere.
     flux = math.pi * LUMINANCE * patch_area

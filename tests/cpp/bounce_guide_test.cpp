@@ -1,0 +1,104 @@
+// BounceGuide's draws against its own density: after learning that one direction matters, the
+// estimators ∫ f dω = E[f / pdf] must give the exact integrals over the hemisphere (2π for
+// f = 1, π for f = cos), and the draws must fall in each direction bin as often as the density
+// says. These are what keep guided bounces unbiased.
+#include "transport/bounce_guide.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+namespace fenestra {
+namespace {
+
+constexpr double kPiTest = 3.14159265358979323846;
+
+// A guide over the unit cube whose cells near the origin have learned that light leaves
+// along `toward` (V large in that direction's bin, small elsewhere).
+BounceGuide trained(Vec3 x, Vec3 side, Vec3 toward) {
+    BounceGuide guide({0, 0, 0}, {1, 1, 1}, BounceGuide::Settings{});
+    Rng rng(3, 1);
+    std::vector<BounceGuide::Record> records;
+    uint32_t toward_slot = 0;
+    // Find the slot of `toward` by drawing until a cosine draw lands near it.
+    for (int k = 0; k < 2000; ++k) {
+        const BounceGuide::Draw d = guide.sample(x, side, rng);
+        const bool hit = dot(d.direction, toward) > 0.99;
+        if (hit) toward_slot = d.slot;
+        records.push_back({d.slot, hit ? 100.0f : 0.01f});
+    }
+    for (int k = 0; k < 200; ++k) records.push_back({toward_slot, 100.0f});
+    guide.update({&records});
+    return guide;
+}
+
+TEST(BounceGuide, DrawsMatchTheirDensity) {
+    const Vec3 x{0.5, 0.5, 0.5}, side{0, 0, 1};
+    const Vec3 toward = normalize(Vec3{0.6, 0.2, 0.5});
+    const BounceGuide guide = trained(x, side, toward);
+    ASSERT_EQ(guide.guiding_cells(), 1u);
+
+    Rng rng(5, 2);
+    const int n = 400000;
+    double s1 = 0, s1_sq = 0, sc = 0, sc_sq = 0;
+    int near_toward = 0, behind = 0;
+    for (int k = 0; k < n; ++k) {
+        const BounceGuide::Draw d = guide.sample(x, side, rng);
+        ASSERT_GT(d.pdf, 0.0);
+        const double c = dot(d.direction, side);
+        if (c <= 0) {
+            ++behind;
+            continue;
+        }
+        const double a = 1 / d.pdf, b = c / d.pdf;
+        s1 += a;
+        s1_sq += a * a;
+        sc += b;
+        sc_sq += b * b;
+        near_toward += dot(d.direction, toward) > 0.99;
+    }
+    auto z = [n](double sum, double sum_sq, double exact) {
+        const double mean = sum / n, var = sum_sq / n - mean * mean;
+        return (mean - exact) / std::sqrt(var / n);
+    };
+    const double z_solid = z(s1, s1_sq, 2 * kPiTest), z_cos = z(sc, sc_sq, kPiTest);
+    std::printf("    E[1/pdf] z = %.2f, E[cos/pdf] z = %.2f, behind %.3f, near %.3f\n", z_solid,
+                z_cos, double(behind) / n, double(near_toward) / n);
+    EXPECT_LT(std::abs(z_solid), 4.0);
+    EXPECT_LT(std::abs(z_cos), 4.0);
+    // Learning concentrated the draws: cosine sampling puts ~0.17% within 8° of `toward`.
+    EXPECT_GT(double(near_toward) / n, 0.01);
+}
+
+TEST(BounceGuide, UntrainedCellsDrawCosineWeighted) {
+    BounceGuide guide({0, 0, 0}, {4, 2, 1}, BounceGuide::Settings{});
+    Rng rng(1, 1);
+    for (int k = 0; k < 1000; ++k) {
+        const Vec3 side = normalize(Vec3{0.3, -0.4, 0.8});
+        const BounceGuide::Draw d = guide.sample({1, 1, 0.5}, side, rng);
+        const double c = dot(d.direction, side);
+        ASSERT_GT(c, 0.0);
+        ASSERT_NEAR(d.pdf, c / kPiTest, 1e-12);
+    }
+    EXPECT_EQ(guide.cells_with_data(), 0u);
+}
+
+TEST(BounceGuide, GridRespectsTheCellBoundAndTheTablesTheMemoryBound) {
+    BounceGuide::Settings s;
+    s.max_cells = 1000;
+    s.memory_bytes = 64 * 1024;
+    BounceGuide guide({-10, -10, 0}, {10, 10, 0.01}, s);  // flat: one layer of cells
+    Rng rng(2, 2);
+    std::vector<BounceGuide::Record> records;
+    for (int k = 0; k < 100000; ++k) {
+        const Vec3 x{-10 + 20 * rng.uniform(), -10 + 20 * rng.uniform(), 0.005};
+        records.push_back({guide.sample(x, {0, 0, 1}, rng).slot, 1.0f});
+    }
+    guide.update({&records});
+    EXPECT_GT(guide.cells_with_data(), 10u);
+    EXPECT_LE(guide.memory_bytes(), s.memory_bytes);
+}
+
+}  // namespace
+}  // namespace fenestra

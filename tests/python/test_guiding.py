@@ -1,0 +1,80 @@
+"""Guided diffuse bounces (`guiding=True`, core/transport/bounce_guide.h): exact on the
+integrating sphere, in agreement with unguided rendering on the daylit room and on an inner
+room while the guide is rebuilt between passes, and lower in error where light must pass a
+narrow opening after a bounce (the gap under the inner room's door)."""
+import math
+import pathlib
+
+import numpy as np
+import pytest
+
+import fenestra as fx
+from test_adaptive import assert_sessions_agree, region_estimate
+from test_integrating_sphere import R, render_sphere
+from test_portal import IR
+
+if not fx.core_available():
+    pytest.skip(f"fenestra core not built: {fx.core_import_error()}", allow_module_level=True)
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+DAYLIT_ROOM = ROOT / "scenes/daylit_room/daylit_room.fenestra.json"
+INNER_ROOM = ROOT / "scenes/inner_room/inner_room.fenestra.json"
+
+
+def test_guided_integrating_sphere_is_exact():
+    """Every wall sensor reads Phi / (4 pi R^2 (1 - rho)) within 2%, σ below 0.5%, with every
+    bounce after the first pass drawn from the learned guide."""
+    rho = 0.8
+    session, flux = render_sphere(rho, rays_per_pass=1 << 16, passes=8, guiding=True)
+    state = session.stats()["emission_state"]
+    assert state["guide_cells_guiding"] > 0, state
+    ref = flux / (4 * math.pi * R ** 2 * (1 - rho))
+    e, sigma = session.illuminance(), session.illuminance_error()
+    assert np.all(sigma / ref < 0.005), f"relative sigma {sigma / ref}"
+    np.testing.assert_allclose(e, ref, rtol=0.02)
+
+
+@pytest.mark.parametrize("emission", ["uniform", "adaptive"])
+def test_guided_agrees_with_unguided_on_the_daylit_room(emission):
+    """Region and every sensor within 4σ of unguided `uniform`."""
+    scene = fx.load_scene(str(DAYLIT_ROOM))
+    runs = {}
+    for guiding in (False, True):
+        s = fx.Session(scene, emission="uniform" if not guiding else emission, seed=11,
+                       rays_per_pass=1 << 16, guiding=guiding)
+        s.run(passes=120)
+        runs[guiding] = s
+    assert runs[True].stats()["emission_state"]["guide_cells_guiding"] > 0
+    assert_sessions_agree(runs[False], runs[True], scene.region, 0.03,
+                          ("uniform", f"{emission} guided"))
+
+
+def test_guided_agrees_with_portal_on_the_wide_gap_inner_room():
+    """On the wide-gap, black-exterior inner room (tests/python/test_portal.py's `irwb`, where
+    the estimates converge in a test's time), guided `adaptive` agrees with `portal` on the
+    region and every sensor within 4σ, its guide rebuilt after every pass."""
+    scene = IR.build(exterior_reflectance=0.0, ground=0.0, gap=IR.WIDE_GAP)
+    runs = {}
+    for label, emission, guiding in (("portal", "portal", False), ("guided", "adaptive", True)):
+        s = fx.Session(scene, emission=emission, seed=9, rays_per_pass=1 << 17, guiding=guiding)
+        s.run(passes=48)
+        runs[label] = s
+    assert_sessions_agree(runs["portal"], runs["guided"], scene.region, 0.05,
+                          ("portal", "adaptive guided"))
+
+
+def test_guiding_lowers_the_error_behind_the_gap():
+    """All of the committed inner room's light passes the 2 cm gap after bouncing in the outer
+    room, which no emission density can aim at: at the same number of rays, guided `adaptive`
+    has a lower region error than unguided. (Its mean is not compared here: in this many rays
+    both estimates are heavy-tailed; the agreement is checked above on the wide gap.)"""
+    scene = fx.load_scene(str(INNER_ROOM))
+    no_sensors = fx.Sensors(np.zeros((0, 3)), np.zeros((0, 3)))
+    sigma = {}
+    for guiding in (False, True):
+        s = fx.Session(scene, sensors=no_sensors, emission="adaptive", seed=5,
+                       rays_per_pass=1 << 17, guiding=guiding)
+        s.run(passes=60)
+        mean, sigma[guiding] = region_estimate(s, scene.region)
+        print(f"guiding={guiding}: region {mean:.3f} ± {sigma[guiding]:.3f} cd/m²")
+    assert sigma[True] < 0.5 * sigma[False], sigma
