@@ -55,7 +55,7 @@ void RayScratch::add_sensor(int sensor, double lux) {
     if (!(lux > 0)) return;
     if (sensor_value_[sensor] == 0.0) sensors_touched_.push_back(sensor);
     sensor_value_[sensor] += lux;
-    sensor_samples_.push_back({sensor, vertex_, lux});
+    if (guided_) sensor_samples_.push_back({sensor, vertex_, lux});
 }
 
 void RayScratch::record_bounces(const FeedbackWeights& weights,

@@ -51,7 +51,9 @@ Estimate estimate(double sum, double sum_sq, double n);
 // must be summed before squaring, so contributions wait here until the ray ends.
 class alignas(64) RayScratch {
   public:
-    explicit RayScratch(std::size_t sensors) : sensor_value_(sensors, 0.0) {}
+    // `guided`: the rays may have guided bounces, so sensor samples are kept by vertex too.
+    RayScratch(std::size_t sensors, bool guided)
+        : sensor_value_(sensors, 0.0), guided_(guided) {}
     // Each diffuse vertex opens with this, so that guided bounces learn what came after them.
     void begin_vertex() { ++vertex_; }
     void add_pixel(int pixel, Rgb value) { pixels_.push_back({pixel, vertex_, value}); }
@@ -89,6 +91,7 @@ class alignas(64) RayScratch {
     std::vector<double> sensor_value_;
     std::vector<int> sensors_touched_;
     std::vector<SensorSample> sensor_samples_;  // by vertex, for record_bounces
+    bool guided_;
     std::vector<Bounce> bounces_;
     std::vector<double> later_;  // per vertex, scratch for record_bounces
     int entry_ = -1, vertex_ = -1;

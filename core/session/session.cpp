@@ -64,7 +64,7 @@ Session::Session(const SceneDesc& scene, std::optional<Camera> camera,
     const std::size_t pixels = receivers_.pixel_count(), sensors_n = receivers_.sensors.size();
     const int chunks = arena_.max_concurrency();
     chunk_tallies_.assign(chunks, Tally(pixels, sensors_n));
-    chunk_scratch_.assign(chunks, RayScratch(sensors_n));
+    chunk_scratch_.assign(chunks, RayScratch(sensors_n, options_.guiding));
     chunk_guide_records_.resize(chunks);
     direct_stage_ = forward_ = direct_ = Tally(pixels, sensors_n);
 }
