@@ -68,6 +68,7 @@ def main() -> None:
     p.add_argument("--step", type=float, default=5.0)
     p.add_argument("--reference-seconds", type=float, default=600.0)
     p.add_argument("--scenes", nargs="*", default=list(SCENES))
+    p.add_argument("--seeds", type=int, default=2, help="runs per strategy (heavy tails)")
     args = p.parse_args()
     for name in args.scenes:
         file, strategies, ref_emission = SCENES[name]
@@ -78,7 +79,7 @@ def main() -> None:
         rows = [Strategy(e, path, e) for e in strategies]
         rows += [Strategy(f"{e} + guiding", path, e, guiding=True) for e in strategies
                  if "adaptive" in e]
-        runs = compare(rows, ref, args.seconds, args.step, camera_only=True)
+        runs = compare(rows, ref, args.seconds, args.step, camera_only=True, seeds=args.seeds)
         learn = {e: f"{learn_seconds(file, e, args.seconds):.1f} s" for e in strategies
                  if "adaptive" in e}
         png = plot(name, runs)
@@ -86,9 +87,10 @@ def main() -> None:
             f"## Learned emission density on `{name}`",
             "",
             f"Equal time: {args.seconds:g} s per strategy and seed, camera only; RMS of the",
-            "per-pixel error over the scene's region against the reference, averaged over two",
-            "seeds, with the reference's own variance (from its two halves) removed. The time",
-            "to learn is when the useful fraction per pass first reaches 90% of its final value.",
+            "per-pixel error over the scene's region against the reference, averaged over",
+            f"{args.seeds} seeds, with the reference's own variance (from its two halves)",
+            "removed. The time to learn is when the useful fraction per pass first reaches 90%",
+            "of its final value.",
             "",
             table(runs, ref, f"{ref_emission}, {args.reference_seconds:g} s", learn,
                   "time to learn"),

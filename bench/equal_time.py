@@ -5,8 +5,8 @@ RMS error of the luminance over the scene's measurement region, the variance rat
 The reference is itself a Monte Carlo render, so its own noise adds to every strategy's
 squared error. It is rendered as two independent halves: the spread between them estimates
 its per-pixel variance, which is subtracted from each strategy's mean squared error. Each
-strategy runs twice (two seeds) and its squared error is averaged over both runs, since
-per-pixel errors of light tracing are heavy-tailed."""
+strategy runs with several seeds (two by default) and its squared error is averaged over the
+runs, since per-pixel errors of light tracing are heavy-tailed."""
 from __future__ import annotations
 
 import dataclasses
@@ -21,7 +21,7 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "python_add
 import fenestra as fx  # noqa: E402
 
 NO_SENSORS = fx.Sensors(np.zeros((0, 3)), np.zeros((0, 3)))
-SEEDS = (1, 2)
+SEEDS = 2  # runs per strategy, seeds 1, 2, ...
 
 
 @dataclasses.dataclass
@@ -105,16 +105,16 @@ def reference(strategy: Strategy, seconds: float, cache_dir: pathlib.Path,
 
 
 def compare(strategies: list[Strategy], ref: Reference, seconds: float, step: float | None = None,
-            camera_only: bool = False) -> list[Result]:
+            camera_only: bool = False, seeds: int = SEEDS) -> list[Result]:
     """Each strategy for `seconds` per seed; `step` also records its RMS along the way."""
     results = []
     for st in strategies:
         squared, means, curve = [], [], []
-        for seed in SEEDS:
+        for seed in range(1, seeds + 1):
             s, region = session(st, seed, camera_only)
             while s.stats()["seconds"] < seconds:
                 s.run(seconds=min(step or seconds, seconds - s.stats()["seconds"] + 1e-3))
-                if seed == SEEDS[0]:
+                if seed == 1:
                     curve.append((s.stats()["seconds"], ref.rms(region_image(s, region))))
             image = region_image(s, region)
             squared.append(np.mean((image - ref.mean) ** 2 - ref.variance))

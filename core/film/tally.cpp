@@ -1,6 +1,7 @@
 #include "film/tally.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace fenestra {
 
@@ -72,7 +73,7 @@ void RayScratch::record_bounces(const FeedbackWeights& weights,
     for (int k = vertex_; k-- > 0;) later_[k] += later_[k + 1];
     for (const Bounce& b : bounces_) {
         const double v = later_[b.vertex + 1] * b.pdf_per_flux * b.pdf_per_flux;
-        out.push_back({b.slot, static_cast<float>(std::min(v, 1e38))});  // finite as a float
+        if (std::isfinite(v)) out.push_back({b.slot, static_cast<float>(std::min(v, 1e38))});
     }
 }
 

@@ -61,7 +61,8 @@ class Session {
     // starts is not lost), returns within a fraction of a second.
     void cancel() { cancel_requested_ = true; }
     // Starts the render over, with a new camera when given (the viewport after a view change),
-    // keeping the traced scene and what the emission strategy learned. Not during run().
+    // keeping the traced scene and what the emission strategy and the bounce guide learned.
+    // Not during run().
     void restart(std::optional<Camera> camera);
 
     int width() const { return receivers_.camera ? receivers_.camera->width : 0; }

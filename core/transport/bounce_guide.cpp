@@ -9,8 +9,9 @@
 namespace fenestra {
 namespace {
 
-// Pseudo-samples of the cell's mean in every bin's: a bin no bounce has tried yet keeps the
-// cell's average instead of zero.
+// Pseudo-samples of the cell's mean in the mean of every bin that bounces have tried, so that a
+// bin's first few zeros do not write it off. Bins never tried (behind a one-sided surface, or
+// grazing) get no guided mass: the cosine share still reaches them.
 constexpr double kPriorSamples = 4;
 
 std::size_t table_bytes(int bins) {
@@ -32,6 +33,7 @@ BounceGuide::BounceGuide(Vec3 lo, Vec3 hi, Settings settings)
     // Cubic cells, as small as the bound allows: start where every axis surely fits, shrink.
     const double longest = std::max({extent.x, extent.y, extent.z, 1e-6});
     cell_size_ = longest / std::max(1.0, std::floor(std::cbrt(settings_.max_cells)));
+    while (cells(cell_size_) > settings_.max_cells) cell_size_ *= 1.02;  // rounding up
     while (cell_size_ > 1e-3 * longest && cells(cell_size_ / 1.02) <= settings_.max_cells)
         cell_size_ /= 1.02;
     nx_ = along(extent.x, cell_size_);
@@ -106,6 +108,7 @@ void BounceGuide::update(const std::vector<const std::vector<Record>*>& records)
                 tables_.push_back(
                     {std::vector<double>(bins_, 0.0), std::vector<double>(bins_, 0.0), {}});
             }
+            if (!std::isfinite(r.value)) continue;
             tables_[t].sum[b] += r.value;
             tables_[t].count[b] += 1;
         }
@@ -121,8 +124,11 @@ void BounceGuide::update(const std::vector<const std::vector<Record>*>& records)
         const double mean = sum / count;
         table.cdf.assign(bins_ + 1, 0.0);
         for (int b = 0; b < bins_; ++b)
-            table.cdf[b + 1] = table.cdf[b] + std::sqrt((table.sum[b] + kPriorSamples * mean) /
-                                                        (table.count[b] + kPriorSamples));
+            table.cdf[b + 1] =
+                table.cdf[b] + (table.count[b] > 0
+                                    ? std::sqrt((table.sum[b] + kPriorSamples * mean) /
+                                                (table.count[b] + kPriorSamples))
+                                    : 0.0);
         const double total = table.cdf[bins_];
         for (double& c : table.cdf) c /= total;
         table.cdf[bins_] = 1.0;

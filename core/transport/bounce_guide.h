@@ -7,7 +7,8 @@
 // cell of a grid over the scene. As for emission (density 7), a bin's share is ∝ sqrt(<V>):
 // V is the squared weighted contribution of the rest of the path per unit flux leaving the
 // bounce, times the density its direction was drawn with, i.e. with the bounce's own weight
-// divided out, so V does not depend on how directions are drawn and every pass pools.
+// divided out, so V does not depend on how this bounce's direction is drawn and every pass
+// pools (its mean still follows how the later bounces are guided).
 // The cosine share keeps every direction possible, so any learned state is unbiased.
 #include <cstdint>
 #include <vector>
@@ -46,6 +47,7 @@ class BounceGuide {
     // scheduling) and rebuilds the sampling tables.
     void update(const std::vector<const std::vector<Record>*>& records);
 
+    std::size_t cell_count() const { return table_of_cell_.size(); }
     std::size_t cells_with_data() const { return tables_.size(); }
     std::size_t guiding_cells() const;
     std::size_t memory_bytes() const;

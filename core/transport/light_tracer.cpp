@@ -120,6 +120,9 @@ void LightTracer::trace(const EmittedRay& ray, Rng& rng, RayScratch& out) const 
         if (rng.uniform() >= survive) return;
         flux = reflected / survive;
         if (guide_) {
+            // A colour the surface does not reflect (red light on a green wall) ends here: it
+            // carries nothing, and a zero flux would make the bounce's feedback infinite.
+            if (!(flux.luminance() > 0)) return;
             const BounceGuide::Draw g = guide_->sample(x, side, rng);
             out.add_guided_bounce(g.slot, flux.luminance(), g.pdf);
             const double cos_out = dot(g.direction, side);

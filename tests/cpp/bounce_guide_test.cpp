@@ -2,6 +2,7 @@
 // estimators ∫ f dω = E[f / pdf] must give the exact integrals over the hemisphere (2π for
 // f = 1, π for f = cos), and the draws must fall in each direction bin as often as the density
 // says. These are what keep guided bounces unbiased.
+#include "film/tally.h"
 #include "transport/bounce_guide.h"
 
 #include <gtest/gtest.h>
@@ -33,8 +34,9 @@ BounceGuide trained(Vec3 x, Vec3 side, Vec3 toward) {
     return guide;
 }
 
+// A tilted surface, so that folding a direction onto its side maps bins onto parts of others.
 TEST(BounceGuide, DrawsMatchTheirDensity) {
-    const Vec3 x{0.5, 0.5, 0.5}, side{0, 0, 1};
+    const Vec3 x{0.5, 0.5, 0.5}, side = normalize(Vec3{0.3, -0.5, 0.8});
     const Vec3 toward = normalize(Vec3{0.6, 0.2, 0.5});
     const BounceGuide guide = trained(x, side, toward);
     ASSERT_EQ(guide.guiding_cells(), 1u);
@@ -63,12 +65,15 @@ TEST(BounceGuide, DrawsMatchTheirDensity) {
         return (mean - exact) / std::sqrt(var / n);
     };
     const double z_solid = z(s1, s1_sq, 2 * kPiTest), z_cos = z(sc, sc_sq, kPiTest);
-    std::printf("    E[1/pdf] z = %.2f, E[cos/pdf] z = %.2f, behind %.3f, near %.3f\n", z_solid,
+    std::printf("    E[1/pdf] z = %.2f, E[cos/pdf] z = %.2f, behind %.3f, near %.4f\n", z_solid,
                 z_cos, double(behind) / n, double(near_toward) / n);
     EXPECT_LT(std::abs(z_solid), 4.0);
     EXPECT_LT(std::abs(z_cos), 4.0);
-    // Learning concentrated the draws: cosine sampling puts ~0.17% within 8° of `toward`.
-    EXPECT_GT(double(near_toward) / n, 0.01);
+    EXPECT_EQ(behind, 0);
+    // Learning concentrated the draws: more than twice what cosine sampling puts within
+    // acos(0.99) (8.1°) of `toward`, the cap's solid angle times cos / π.
+    const double cosine_share = 2 * kPiTest * (1 - 0.99) * dot(toward, side) / kPiTest;
+    EXPECT_GT(double(near_toward) / n, 2 * cosine_share);
 }
 
 TEST(BounceGuide, UntrainedCellsDrawCosineWeighted) {
@@ -89,6 +94,8 @@ TEST(BounceGuide, GridRespectsTheCellBoundAndTheTablesTheMemoryBound) {
     s.max_cells = 1000;
     s.memory_bytes = 64 * 1024;
     BounceGuide guide({-10, -10, 0}, {10, 10, 0.01}, s);  // flat: one layer of cells
+    EXPECT_LE(guide.cell_count(), 1000u);
+    EXPECT_GT(guide.cell_count(), 900u);  // and nearly all of them used
     Rng rng(2, 2);
     std::vector<BounceGuide::Record> records;
     for (int k = 0; k < 100000; ++k) {
@@ -98,6 +105,48 @@ TEST(BounceGuide, GridRespectsTheCellBoundAndTheTablesTheMemoryBound) {
     guide.update({&records});
     EXPECT_GT(guide.cells_with_data(), 10u);
     EXPECT_LE(guide.memory_bytes(), s.memory_bytes);
+}
+
+}  // namespace
+}  // namespace fenestra
+
+namespace fenestra {
+namespace {
+
+// RayScratch's feedback for guided bounces: a bounce at vertex k learns what vertices after k
+// added (Σ w y² per vertex), times (pdf / flux)²; light at k itself or before (an emitter's
+// own light at the sensors, vertex -1) is not the bounce's doing.
+TEST(BounceGuide, BounceFeedbackCountsOnlyLaterVertices) {
+    FeedbackWeights weights = FeedbackWeights::relative({1.0, 1.0, 1.0}, {1.0});
+    ASSERT_TRUE(weights.ready);
+    const double wp = weights.pixel[0], ws = weights.sensor[0];
+    RayScratch scratch(1, true);
+    Tally tally(3, 1);
+    scratch.add_sensor(0, 5.0);  // vertex -1
+    scratch.begin_vertex();      // 0
+    scratch.add_pixel(0, Rgb(1.0));
+    scratch.add_guided_bounce(7, 2.0, 0.5);
+    scratch.begin_vertex();  // 1
+    scratch.add_pixel(1, Rgb(3.0));
+    scratch.add_sensor(0, 2.0);
+    scratch.add_guided_bounce(9, 4.0, 1.0);
+    scratch.begin_vertex();  // 2
+    scratch.add_pixel(2, Rgb(0.5));
+    std::vector<BounceGuide::Record> records;
+    scratch.fold_into(tally, weights, &records);
+    ASSERT_EQ(records.size(), 2u);
+    const double after0 = wp * 9.0 + ws * 4.0 + wp * 0.25, after1 = wp * 0.25;
+    EXPECT_EQ(records[0].slot, 7u);
+    EXPECT_FLOAT_EQ(records[0].value, static_cast<float>(after0 * 0.25 * 0.25));
+    EXPECT_EQ(records[1].slot, 9u);
+    EXPECT_FLOAT_EQ(records[1].value, static_cast<float>(after1 * 0.25 * 0.25));
+    // The next ray starts from vertex -1 again, with nothing left over.
+    scratch.begin_vertex();
+    scratch.add_guided_bounce(3, 1.0, 1.0);
+    records.clear();
+    scratch.fold_into(tally, weights, &records);
+    ASSERT_EQ(records.size(), 1u);
+    EXPECT_EQ(records[0].value, 0.0f);
 }
 
 }  // namespace

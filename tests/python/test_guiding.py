@@ -78,3 +78,27 @@ def test_guiding_lowers_the_error_behind_the_gap():
         mean, sigma[guiding] = region_estimate(s, scene.region)
         print(f"guiding={guiding}: region {mean:.3f} ± {sigma[guiding]:.3f} cd/m²")
     assert sigma[True] < 0.5 * sigma[False], sigma
+
+
+def test_guided_colours_a_surface_does_not_reflect_stay_finite():
+    """Red light on pure green walls leaves a path with no flux: guided, it ends there, and no
+    pixel or sensor turns NaN (the bounce's feedback would be infinite)."""
+    from test_integrating_sphere import sphere_layout
+    vertices, triangles, patch, _, points, normals = sphere_layout()
+    centroids = vertices[triangles].mean(axis=1)
+    green = (centroids[:, 0] > 0) & ~patch
+    scene = fx.Scene()
+    scene.add_mesh(vertices, triangles[green], material=fx.Diffuse((0.0, 0.9, 0.0)), name="green")
+    scene.add_mesh(vertices, triangles[~green & ~patch], material=fx.Diffuse(0.7), name="white")
+    scene.add_mesh(vertices, triangles[patch], material=fx.Emitter((10_000.0, 0.0, 0.0)),
+                   name="red lamp")
+    scene.sky = None
+    scene.sun = None
+    camera = fx.Camera((0.0, 0.0, -1.0), (1.0, 0.0, 0.0), up=(0, 0, 1), fov=90, width=32,
+                       height=32)
+    s = fx.Session(scene, camera=camera, sensors=fx.Sensors(points, normals), seed=2,
+                   rays_per_pass=1 << 17, guiding=True)
+    s.run(passes=16)
+    assert s.stats()["emission_state"]["guide_cells_guiding"] > 0
+    assert np.all(np.isfinite(s.image())) and np.all(np.isfinite(s.illuminance()))
+    assert np.all(s.illuminance() > 0)
