@@ -21,7 +21,9 @@ class EmissionStrategy {
     // times solid angle); 0 where the strategy cannot produce it.
     virtual double density(const EmittedRay& ray) const = 0;
     // Σ_P A_P² of one ray over pixels and sensors, A_P its contribution under the source's
-    // own density. Called concurrently from the tracing threads.
+    // own density. Called between passes, ray by ray in a fixed order (so that learned sums
+    // do not depend on scheduling), with the ray's `cell` and `part`: what a strategy marks
+    // a ray with for its feedback.
     virtual void feedback(const EmittedRay& /*ray*/, double /*sum_a2*/) {}
     // Whether feedback is used at all, so the session can skip weighing it.
     virtual bool learns() const { return false; }

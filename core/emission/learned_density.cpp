@@ -6,9 +6,8 @@
 namespace fenestra {
 namespace {
 
-// Bytes a leaf costs: tree node and leaf, learned sums and value, sampling table and bin index,
-// and pending sums for two threads.
-constexpr std::size_t kLeafBytes = 24 + 16 + 32 + 4 + 32;
+// Bytes a leaf costs: tree node and leaf, learned sums and value, sampling table and bin index.
+constexpr std::size_t kLeafBytes = 24 + 16 + 32 + 4;
 
 }  // namespace
 
@@ -42,24 +41,12 @@ LearnedDensity::Draw LearnedDensity::sample(Rng& rng) const {
 
 void LearnedDensity::record(uint32_t leaf, double q) {
     if (leaf == kNoLeaf) return;
-    std::vector<double>& pending = pending_.local();
-    if (pending.size() < 2 * static_cast<std::size_t>(total_leaves_))
-        pending.resize(2 * total_leaves_, 0.0);
-    pending[2 * leaf] += q;
-    pending[2 * leaf + 1] += 1;
+    Bin& b = bins_[bin_of_leaf_[leaf]];
+    b.q_sum[leaf - b.first_leaf] += q;
+    b.count[leaf - b.first_leaf] += 1;
 }
 
 void LearnedDensity::update() {
-    for (std::vector<double>& pending : pending_) {
-        const std::size_t n = std::min<std::size_t>(pending.size() / 2, total_leaves_);
-        for (std::size_t g = 0; g < n; ++g) {
-            Bin& b = bins_[bin_of_leaf_[g]];
-            const std::size_t l = g - b.first_leaf;
-            b.q_sum[l] += pending[2 * g];
-            b.count[l] += pending[2 * g + 1];
-        }
-        std::fill(pending.begin(), pending.end(), 0.0);
-    }
     const std::size_t max_leaves = settings_.memory_bytes / kLeafBytes;
     std::size_t leaves = total_leaves_;
     for (Bin& b : bins_) {
@@ -131,7 +118,6 @@ std::size_t LearnedDensity::memory_bytes() const {
         bytes += sizeof(Bin) + b.tree.bytes() +
                  (b.q_sum.capacity() + b.count.capacity() + b.value.capacity()) * sizeof(double) +
                  3 * b.tree.leaf_count() * sizeof(double);
-    for (const auto& pending : pending_) bytes += pending.capacity() * sizeof(double);
     return bytes;
 }
 

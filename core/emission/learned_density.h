@@ -11,8 +11,6 @@
 // its neighbourhood's mean instead of reading 0. (A leaf share of area x <sqrt Q>, tried for
 // robustness, undervalues a leaf whose light comes once in n rays by sqrt(n): on the tagged
 // house it left portal+adaptive's region error twice as large.)
-#include <tbb/enumerable_thread_specific.h>
-
 #include <utility>
 #include <vector>
 
@@ -53,9 +51,9 @@ class LearnedDensity {
     };
     Draw sample(Rng& rng) const;
 
-    // Thread-safe: adds one ray's Q to its leaf.
+    // Between passes: adds one ray's Q to its leaf.
     void record(uint32_t leaf, double q);
-    // Between passes: pools the recorded sums, refines, rebuilds the sampling tables.
+    // Between passes, after the records: refines, rebuilds the sampling tables.
     void update();
 
     std::size_t leaf_count() const { return total_leaves_; }
@@ -80,8 +78,6 @@ class LearnedDensity {
     std::vector<int> bin_of_leaf_;
     Distribution1D bin_choice_;
     uint32_t total_leaves_ = 0;
-    // Per thread: (Σ Q, n) per leaf.
-    tbb::enumerable_thread_specific<std::vector<double>> pending_;
 };
 
 }  // namespace fenestra

@@ -66,6 +66,7 @@ Session::Session(const SceneDesc& scene, std::optional<Camera> camera,
     chunk_tallies_.assign(chunks, Tally(pixels, sensors_n));
     chunk_scratch_.assign(chunks, RayScratch(sensors_n, options_.guiding));
     chunk_guide_records_.resize(chunks);
+    chunk_feedback_.resize(chunks);
     direct_stage_ = forward_ = direct_ = Tally(pixels, sensors_n);
 }
 
@@ -120,6 +121,9 @@ bool Session::run_pass(const std::function<bool()>& stop) {
     const uint64_t n = sources_.total_flux() > 0 ? options_.rays_per_pass : 0;
     const int chunks = static_cast<int>(chunk_tallies_.size());
     const uint64_t pass_seed = mix_seed(options_.seed, static_cast<uint64_t>(passes_));
+    // Every ray, zero or not: learned means count the rays that missed. None before there
+    // are weights: its zeros would only dilute them.
+    const bool learns = strategy_->learns() && feedback_weights_.ready;
     std::atomic<bool> aborted{false};
 
     arena_.execute([&] {
@@ -131,6 +135,7 @@ bool Session::run_pass(const std::function<bool()>& stop) {
                     RayScratch& scratch = chunk_scratch_[c];
                     std::vector<BounceGuide::Record>* records =
                         guide_ ? &chunk_guide_records_[c] : nullptr;
+                    std::vector<RayFeedback>& feedback = chunk_feedback_[c];
                     Rng rng(pass_seed, static_cast<uint64_t>(c));
                     for (uint64_t i = n * c / chunks; i < n * (c + 1) / chunks; ++i) {
                         if (i % kStopCheckInterval == 0 && (aborted || stop())) {
@@ -141,11 +146,10 @@ bool Session::run_pass(const std::function<bool()>& stop) {
                         tracer_.trace(ray, rng, scratch);
                         const double sum_sq = scratch.fold_into(tally, feedback_weights_, records);
                         const double g_over_p = ray.flux_luminance();
-                        // Every ray, zero or not: learned means count the rays that missed.
-                        // None before there are weights: its zeros would only dilute them.
-                        if (feedback_weights_.ready)
-                            strategy_->feedback(
-                                ray, g_over_p > 0 ? sum_sq / (g_over_p * g_over_p) : 0.0);
+                        if (learns)
+                            feedback.push_back(
+                                {ray.cell, ray.part,
+                                 g_over_p > 0 ? sum_sq / (g_over_p * g_over_p) : 0.0});
                     }
                 }
             },
@@ -155,6 +159,7 @@ bool Session::run_pass(const std::function<bool()>& stop) {
     auto discard = [&] {
         for (Tally& t : chunk_tallies_) t.clear();
         for (auto& r : chunk_guide_records_) r.clear();
+        for (auto& f : chunk_feedback_) f.clear();
         return false;
     };
     if (aborted) return discard();
@@ -213,6 +218,15 @@ bool Session::run_pass(const std::function<bool()>& stop) {
         for (std::size_t s = 0; s < illuminance.size(); ++s)
             illuminance[s] = sensor_estimate(s).mean;
         feedback_weights_ = FeedbackWeights::relative(luminance, illuminance);
+    }
+    for (auto& chunk : chunk_feedback_) {  // in chunk order: the same sums whatever the scheduling
+        EmittedRay ray;
+        for (const RayFeedback& f : chunk) {
+            ray.cell = f.cell;
+            ray.part = f.part;
+            strategy_->feedback(ray, f.sum_a2);
+        }
+        chunk.clear();
     }
     strategy_->end_pass();
     if (guide_) {

@@ -103,6 +103,13 @@ class Session {
     std::vector<Tally> chunk_tallies_;
     std::vector<RayScratch> chunk_scratch_;
     std::vector<std::vector<BounceGuide::Record>> chunk_guide_records_;
+    // One ray's feedback for the emission strategy, given to it after the pass.
+    struct RayFeedback {
+        uint32_t cell;
+        uint8_t part;
+        double sum_a2;
+    };
+    std::vector<std::vector<RayFeedback>> chunk_feedback_;
     FeedbackWeights feedback_weights_;  // from the estimates after the last pass
     Tally direct_stage_;
 

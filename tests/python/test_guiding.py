@@ -102,3 +102,17 @@ def test_guided_colours_a_surface_does_not_reflect_stay_finite():
     assert s.stats()["emission_state"]["guide_cells_guiding"] > 0
     assert np.all(np.isfinite(s.image())) and np.all(np.isfinite(s.illuminance()))
     assert np.all(s.illuminance() > 0)
+
+
+@pytest.mark.parametrize("emission, guiding", [("adaptive", False), ("portal+adaptive", True)])
+def test_learning_is_bit_identical_for_a_seed_and_thread_count(emission, guiding):
+    """What the strategies and the guide learn is summed in chunk order, not thread order:
+    three runs with the same seed on 2 threads give the same image and sensors bit for bit."""
+    scene = fx.load_scene(str(DAYLIT_ROOM))
+    outs = []
+    for _ in range(3):
+        s = fx.Session(scene, emission=emission, seed=4, threads=2, rays_per_pass=1 << 15,
+                       guiding=guiding)
+        s.run(passes=12)
+        outs.append((s.luminance().tobytes(), s.illuminance().tobytes()))
+    assert outs[0] == outs[1] == outs[2]
