@@ -65,10 +65,12 @@ Check sample_and_check(const EmissionStrategy& em, Rng& rng, int n) {
     for (int k = 0; k < n; ++k) {
         const EmittedRay ray = em.sample(rng);
         double x = 0;
-        if (!ray.flux.is_black()) {
+        // A rejected proposal carries no radiance; any other ray whose weight came out black
+        // (a density of 0 where the ray was drawn) is a bad weight too.
+        if (!ray.radiance.is_black()) {
             ++c.samples;
             const double g = ray.radiance.luminance(), m = em.density(ray);
-            if (std::abs(ray.flux.luminance() * m - g) > 1e-9 * g) ++c.bad_weight;
+            if (!(std::abs(ray.flux.luminance() * m - g) <= 1e-9 * g)) ++c.bad_weight;
             if (ray.source != Source::Surface && through_window(ray)) x = ray.flux.luminance();
         }
         sum += x;
