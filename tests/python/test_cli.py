@@ -1,0 +1,37 @@
+"""The command line, `python3 -m fenestra render SCENE ...`: what it writes, and its errors."""
+import csv
+import pathlib
+
+import pytest
+
+import fenestra as fx
+
+if not fx.core_available():
+    pytest.skip(f"fenestra core not built: {fx.core_import_error()}", allow_module_level=True)
+
+from fenestra import cli  # noqa: E402
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+DAYLIT_ROOM = ROOT / "scenes/daylit_room/daylit_room.fenestra.json"
+
+
+def test_render_writes_images_sensors_and_the_convergence_log(tmp_path, capsys):
+    rc = cli.main(["render", str(DAYLIT_ROOM), "--emission", "adaptive", "--guiding",
+                   "--passes", "4", "--rays-per-pass", "32768", "--out", str(tmp_path)])
+    assert rc == 0
+    for name in ("daylit_room.exr", "daylit_room.png", "daylit_room_false_colour.png"):
+        assert (tmp_path / name).stat().st_size > 0, name
+    with open(tmp_path / "daylit_room_sensors.csv") as f:
+        sensors = list(csv.DictReader(f))
+    assert len(sensors) == len(fx.load_scene(str(DAYLIT_ROOM)).sensors.points)
+    assert all(float(r["illuminance_lux"]) > 0 for r in sensors)
+    with open(tmp_path / "daylit_room_convergence.csv") as f:
+        assert [int(r["pass"]) for r in csv.DictReader(f)] == [1, 2, 3, 4]
+    out = capsys.readouterr().out
+    assert "4 passes" in out and "cells guiding bounces" in out, out
+
+
+def test_unreadable_scene_is_a_clear_error(tmp_path, capsys):
+    rc = cli.main(["render", str(tmp_path / "missing.fenestra.json"), "--out", str(tmp_path)])
+    assert rc == 2
+    assert "fenestra: error:" in capsys.readouterr().err
