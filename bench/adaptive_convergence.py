@@ -14,7 +14,7 @@ import argparse
 
 import numpy as np
 
-from equal_time import Result, Strategy, compare, fx, reference, table
+from equal_time import SEEDS, Result, Strategy, compare, fx, reference, table
 from perf_doc import ROOT, update_section
 
 RESULTS = ROOT / "bench" / "results"
@@ -68,7 +68,7 @@ def main() -> None:
     p.add_argument("--step", type=float, default=5.0)
     p.add_argument("--reference-seconds", type=float, default=600.0)
     p.add_argument("--scenes", nargs="*", default=list(SCENES))
-    p.add_argument("--seeds", type=int, default=2, help="runs per strategy (heavy tails)")
+    p.add_argument("--seeds", type=int, default=SEEDS, help="runs per strategy (heavy tails)")
     args = p.parse_args()
     for name in args.scenes:
         file, strategies, ref_emission = SCENES[name]

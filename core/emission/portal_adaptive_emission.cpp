@@ -100,12 +100,17 @@ double PortalAdaptiveEmission::through_portals_density(
     return defensive_ * portal_.density(ray) + (1 - defensive_) * learned_density(ray, crossings);
 }
 
+double PortalAdaptiveEmission::mixture(const EmittedRay& ray, double adaptive_density,
+                                       const std::vector<PortalCrossing>& crossings) const {
+    return kAdaptiveShare * adaptive_density +
+           (1 - kAdaptiveShare) * through_portals_density(ray, crossings);
+}
+
 double PortalAdaptiveEmission::density(const EmittedRay& ray) const {
     if (portal_.portals().empty()) return adaptive_->density(ray);
     std::vector<PortalCrossing> crossings;
     portal_.portals().crossings(ray.origin, ray.direction, &crossings);
-    return kAdaptiveShare * adaptive_->density(ray) +
-           (1 - kAdaptiveShare) * through_portals_density(ray, crossings);
+    return mixture(ray, adaptive_->density(ray), crossings);
 }
 
 EmittedRay PortalAdaptiveEmission::propose_learned(Rng& rng) const {
@@ -145,8 +150,7 @@ EmittedRay PortalAdaptiveEmission::sample(Rng& rng) const {
     ray.part = kAdaptivePart;
     std::vector<PortalCrossing> crossings;
     portal_.portals().crossings(ray.origin, ray.direction, &crossings);
-    const double m = kAdaptiveShare * adaptive_density +
-                     (1 - kAdaptiveShare) * through_portals_density(ray, crossings);
+    const double m = mixture(ray, adaptive_density, crossings);
     ray.flux = m > 0 ? ray.radiance / m : Rgb();
     return ray;
 }
@@ -173,8 +177,7 @@ EmittedRay PortalAdaptiveEmission::sample_through_portals(Rng& rng) const {
         const int b = bin(r, c.triangle);
         ray.cell = learned_->leaf(b, 2 * c.u1 - 1, 2 * c.u2 - 1);
     }
-    const double m = kAdaptiveShare * adaptive_->density(ray) +
-                     (1 - kAdaptiveShare) * through_portals_density(ray, crossings);
+    const double m = mixture(ray, adaptive_->density(ray), crossings);
     ray.flux = m > 0 ? ray.radiance / m : Rgb();
     return ray;
 }

@@ -44,6 +44,9 @@ class PortalAdaptiveEmission : public EmissionStrategy {
     double learned_density(const EmittedRay& ray,
                            const std::vector<PortalCrossing>& crossings) const;
     // The density of the part that emits through the portals: `portal` and the learned one.
+    // The whole strategy's density from the adaptive part's and the crossings.
+    double mixture(const EmittedRay& ray, double adaptive_density,
+                   const std::vector<PortalCrossing>& crossings) const;
     double through_portals_density(const EmittedRay& ray,
                                    const std::vector<PortalCrossing>& crossings) const;
     EmittedRay propose_learned(Rng& rng) const;
