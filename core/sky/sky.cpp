@@ -93,6 +93,7 @@ Sky::Sky(std::vector<double> theta_deg, std::vector<double> phi_deg, std::vector
     for (double t : theta_deg_) {
         theta_.push_back(radians(t));
         cos_theta_.push_back(std::cos(theta_.back()));
+        sin_theta_.push_back(std::sin(theta_.back()));
     }
     for (double p : phi_deg_) phi_.push_back(radians(p));
     for (std::size_t i = 0; i + 1 < theta_.size(); ++i)
@@ -234,6 +235,14 @@ Sky::CellShape Sky::cell_shape(int cell) const {
     return shape;
 }
 
+// θ − θ_i = asin(sin θ cos θ_i − cos θ sin θ_i): on rows narrower than kSeriesRowWidth its
+// series to x⁹ is exact to double precision and several times cheaper than acos.
+double Sky::angle_past_row(int i, double cos_theta, double sin_theta) const {
+    if (theta_[i + 1] - theta_[i] > kSeriesRowWidth) return std::acos(cos_theta) - theta_[i];
+    const double x = sin_theta * cos_theta_[i] - cos_theta * sin_theta_[i], x2 = x * x;
+    return x * (1 + x2 * (1.0 / 6 + x2 * (3.0 / 40 + x2 * (5.0 / 112 + x2 * (35.0 / 1152)))));
+}
+
 Sky::Direction Sky::sample_in_cell(int cell, double u1, double u2) const {
     const int i = cell / phi_cells(), j = cell - i * phi_cells(), j1 = next_phi(j);
     // The corner values first: their loads (often cache misses in a large table) then
@@ -245,7 +254,7 @@ Sky::Direction Sky::sample_in_cell(int cell, double u1, double u2) const {
     const double p = phi_[j] + (phi_end(j) - phi_[j]) * u2;
     const SinCos sc = sincos_turns(p * (1 / kTwoPi));
     // Bilinear as bilinear_in_cell, with the azimuth fraction known to be u2.
-    const double ft = std::clamp((std::acos(ct) - theta_[i]) * inv_theta_width_[i], 0.0, 1.0);
+    const double ft = std::clamp(angle_past_row(i, ct, st) * inv_theta_width_[i], 0.0, 1.0);
     const double a = l00 * (1 - u2) + l01 * u2, b = l10 * (1 - u2) + l11 * u2;
     return {{st * sc.sin, st * sc.cos, ct}, a * (1 - ft) + b * ft};
 }

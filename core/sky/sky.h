@@ -74,12 +74,15 @@ class Sky {
     double bilinear(double theta, double phi) const;
     double bilinear_in_cell(int i, int j, double theta, double phi) const;
     int theta_index(double theta) const;
+    // θ − θ_i for a direction in row i, from its cos θ and sin θ.
+    double angle_past_row(int i, double cos_theta, double sin_theta) const;
+    static constexpr double kSeriesRowWidth = 0.05;  // radians
     int phi_index(double phi) const;
     void scale(double factor);
 
     std::vector<double> theta_deg_, phi_deg_, values_;
-    std::vector<double> theta_, phi_, cos_theta_;  // radians
-    std::vector<double> inv_theta_width_;          // 1 / (theta_[i+1] - theta_[i])
+    std::vector<double> theta_, phi_, cos_theta_, sin_theta_;  // radians
+    std::vector<double> inv_theta_width_;                      // 1 / (theta_[i+1] - theta_[i])
     // Grid steps when the nodes are evenly spaced (as CIE tables are), else 0: then a cell is
     // found by division instead of a search.
     double theta_step_ = 0, phi_step_ = 0;

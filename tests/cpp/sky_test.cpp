@@ -120,6 +120,24 @@ TEST(Sky, TableInterpolates) {
     EXPECT_NEAR(sky.luminance(dir(45, 270)), 300, 1e-9);  // wraps from 180 back to 360 = 0
 }
 
+// A draw inside a cell carries the luminance the table gives its direction: on fine rows
+// (the series for θ - θ_i) and on coarse ones (acos).
+TEST(Sky, DrawInCellCarriesTheTableLuminance) {
+    const Sky fine = Sky::cie(12, 35, 235, 15000, 0);
+    const Sky coarse = Sky::table({0, 30, 60, 90}, {0, 120, 240},
+                                  {500, 500, 500, 300, 800, 200, 100, 900, 400, 50, 700, 600});
+    for (const Sky* sky : {&fine, &coarse}) {
+        for (int k = 0; k < 20000; ++k) {
+            const int cell = (k * 7919) % sky->cell_count();
+            const double u1 = (k % 101 + 0.5) / 101, u2 = (k % 97 + 0.5) / 97;
+            const Sky::Direction d = sky->sample_in_cell(cell, u1, u2);
+            ASSERT_EQ(sky->cell_of(d.v), cell);
+            ASSERT_NEAR(d.luminance, sky->luminance(d.v), 1e-12 * sky->luminance(d.v))
+                << "cell " << cell;
+        }
+    }
+}
+
 // Negative or non-finite luminances and inconsistent shapes are refused.
 TEST(Sky, TableRejectsBadInput) {
     const double nan = std::numeric_limits<double>::quiet_NaN();
