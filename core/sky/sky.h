@@ -74,10 +74,10 @@ class Sky {
     double bilinear(double theta, double phi) const;
     double bilinear_in_cell(int i, int j, double theta, double phi) const;
     int theta_index(double theta) const;
+    int phi_index(double phi) const;
     // θ − θ_i for a direction in row i, from its cos θ and sin θ.
     double angle_past_row(int i, double cos_theta, double sin_theta) const;
     static constexpr double kSeriesRowWidth = 0.05;  // radians
-    int phi_index(double phi) const;
     void scale(double factor);
 
     std::vector<double> theta_deg_, phi_deg_, values_;
