@@ -17,6 +17,13 @@ class EmissionStrategy {
     virtual ~EmissionStrategy() = default;
     virtual std::string name() const = 0;
     virtual EmittedRay sample(Rng& rng) const = 0;
+    // The session draws batch_size() rays at a time, then traces them. A batch has the
+    // distribution of as many sample() calls, in any order: a strategy may group its rays by
+    // source, so that the branches of the sampling code predict.
+    virtual int batch_size() const { return 1; }
+    virtual void sample_batch(Rng& rng, EmittedRay* rays, int n) const {
+        for (int i = 0; i < n; ++i) rays[i] = sample(rng);
+    }
     // Density of `ray` under this strategy, in the measure the sources use (projected area
     // times solid angle); 0 where the strategy cannot produce it.
     virtual double density(const EmittedRay& ray) const = 0;

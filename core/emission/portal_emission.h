@@ -23,6 +23,12 @@ class PortalEmission : public EmissionStrategy {
     PortalEmission(const LightSources& sources, double defensive);
     std::string name() const override { return "portal"; }
     EmittedRay sample(Rng& rng) const override;
+    // Without portals this is `uniform`, batches included (the same rays for the same seed).
+    int batch_size() const override { return use_uniform_only_ ? uniform_.batch_size() : 1; }
+    void sample_batch(Rng& rng, EmittedRay* rays, int n) const override {
+        if (use_uniform_only_) return uniform_.sample_batch(rng, rays, n);
+        EmissionStrategy::sample_batch(rng, rays, n);
+    }
     double density(const EmittedRay& ray) const override;
     std::vector<std::string> warnings() const override { return warnings_; }
 

@@ -17,6 +17,18 @@ EmittedRay UniformEmission::sample(Rng& rng) const {
     return sample_source(static_cast<Source>(source_choice_.sample(rng.uniform())), rng);
 }
 
+// Each ray's source drawn as sample() draws it, then the rays made source by source: given the
+// counts, the rays of a source are independent draws from it, so the batch is n independent
+// rays in another order.
+void UniformEmission::sample_batch(Rng& rng, EmittedRay* rays, int n) const {
+    int count[3] = {0, 0, 0};
+    for (int i = 0; i < n; ++i) ++count[source_choice_.sample(rng.uniform())];
+    int k = 0;
+    for (int source = 0; source < 3; ++source)
+        for (int i = 0; i < count[source]; ++i)
+            rays[k++] = sample_source(static_cast<Source>(source), rng);
+}
+
 EmittedRay UniformEmission::sample_source(Source source, Rng& rng) const {
     if (source == Source::Surface) return sources_.sample_surface(rng, source_choice_.pmf(2));
     return sample_daylight(source, rng);

@@ -12,6 +12,8 @@ class UniformEmission : public EmissionStrategy {
     explicit UniformEmission(const LightSources& sources);
     std::string name() const override { return "uniform"; }
     EmittedRay sample(Rng& rng) const override;
+    int batch_size() const override { return kBatch; }
+    void sample_batch(Rng& rng, EmittedRay* rays, int n) const override;
     double density(const EmittedRay& ray) const override;
     // One source's own sampling, for strategies that mix with this one per source.
     EmittedRay sample_source(Source source, Rng& rng) const;
@@ -23,6 +25,9 @@ class UniformEmission : public EmissionStrategy {
     double daylight_density(Source source, int sky_cell) const;
 
   private:
+    // Rays drawn source by source: long enough runs that the sky-or-sun branch, a ~16 ns
+    // misprediction per ray when drawn one at a time, predicts.
+    static constexpr int kBatch = 64;
     EmittedRay sample_daylight(Source source, Rng& rng) const;
 
     const LightSources& sources_;

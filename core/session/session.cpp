@@ -3,6 +3,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <chrono>
 #include <functional>
 #include <stdexcept>
@@ -136,20 +137,31 @@ bool Session::run_pass(const std::function<bool()>& stop) {
                     std::vector<BounceGuide::Record>* records =
                         guide_ ? &chunk_guide_records_[c] : nullptr;
                     std::vector<RayFeedback>& feedback = chunk_feedback_[c];
+                    std::vector<EmittedRay> batch(strategy_->batch_size());
                     Rng rng(pass_seed, static_cast<uint64_t>(c));
-                    for (uint64_t i = n * c / chunks; i < n * (c + 1) / chunks; ++i) {
-                        if (i % kStopCheckInterval == 0 && (aborted || stop())) {
-                            aborted = true;
-                            return;
+                    const uint64_t end = n * (c + 1) / chunks;
+                    uint64_t next_check = 0;
+                    for (uint64_t i = n * c / chunks; i < end; i += batch.size()) {
+                        if (i >= next_check) {
+                            if (aborted || stop()) {
+                                aborted = true;
+                                return;
+                            }
+                            next_check = i + kStopCheckInterval;
                         }
-                        EmittedRay ray = strategy_->sample(rng);
-                        tracer_.trace(ray, rng, scratch);
-                        const double sum_sq = scratch.fold_into(tally, feedback_weights_, records);
-                        const double g_over_p = ray.flux_luminance();
-                        if (learns)
-                            feedback.push_back(
-                                {ray.cell, ray.part,
-                                 g_over_p > 0 ? sum_sq / (g_over_p * g_over_p) : 0.0});
+                        const int m = static_cast<int>(std::min<uint64_t>(batch.size(), end - i));
+                        strategy_->sample_batch(rng, batch.data(), m);
+                        for (int k = 0; k < m; ++k) {
+                            const EmittedRay& ray = batch[k];
+                            tracer_.trace(ray, rng, scratch);
+                            const double sum_sq =
+                                scratch.fold_into(tally, feedback_weights_, records);
+                            const double g_over_p = ray.flux_luminance();
+                            if (learns)
+                                feedback.push_back(
+                                    {ray.cell, ray.part,
+                                     g_over_p > 0 ? sum_sq / (g_over_p * g_over_p) : 0.0});
+                        }
                     }
                 }
             },
