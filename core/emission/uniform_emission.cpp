@@ -21,8 +21,14 @@ EmittedRay UniformEmission::sample(Rng& rng) const {
 // counts, the rays of a source are independent draws from it, so the batch is n independent
 // rays in another order.
 void UniformEmission::sample_batch(Rng& rng, EmittedRay* rays, int n) const {
+    // source_choice_.sample(u) by two comparisons: an empty bin's range is empty, and the
+    // last edge is 1.
+    const double sun_from = source_choice_.cdf(1), surface_from = source_choice_.cdf(2);
     int count[3] = {0, 0, 0};
-    for (int i = 0; i < n; ++i) ++count[source_choice_.sample(rng.uniform())];
+    for (int i = 0; i < n; ++i) {
+        const double u = rng.uniform();
+        ++count[(u >= sun_from) + (u >= surface_from)];
+    }
     int k = 0;
     for (int source = 0; source < 3; ++source)
         for (int i = 0; i < count[source]; ++i)

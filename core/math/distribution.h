@@ -16,6 +16,8 @@ class Distribution1D {
     std::size_t size() const { return pmf_.size(); }
     double total() const { return total_; }
     double pmf(std::size_t i) const { return pmf_[i]; }
+    // Where bin i starts: sample(u) is the bin with cdf(i) <= u < cdf(i + 1).
+    double cdf(std::size_t i) const { return cdf_[i]; }
     // Index for u in [0,1); `remapped` receives u rescaled to [0,1) inside the chosen bin.
     std::size_t sample(double u, double* remapped = nullptr) const;
 
