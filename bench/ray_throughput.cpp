@@ -88,15 +88,18 @@ int main(int argc, char** argv) {
     // and raw runs alternate, so that both see the same spells of load from other work.
     const int repeats = 5;
     double engine_seconds = 1e300, raw_seconds = 1e300;
+    std::string pair_ratios;  // raw / engine of each alternation: how much the load moved it
     SessionStats engine_stats;
     for (int k = 0; k < repeats; ++k) {
         Session timed(desc, std::nullopt, std::nullopt, options);
         auto start = Clock::now();
         timed.run(passes, -1);
-        engine_seconds = std::min(engine_seconds, seconds_since(start));
+        const double engine = seconds_since(start);
         engine_stats = timed.stats();
-        raw_seconds =
-            std::min(raw_seconds, replay(raw_scene.embree_scene(), rays, engine_stats.threads));
+        const double raw = replay(raw_scene.embree_scene(), rays, engine_stats.threads);
+        engine_seconds = std::min(engine_seconds, engine);
+        raw_seconds = std::min(raw_seconds, raw);
+        pair_ratios += (k ? ", " : "") + std::to_string(raw / engine);
     }
     const int threads = engine_stats.threads;
 
@@ -105,9 +108,9 @@ int main(int argc, char** argv) {
         "{\"scene\": \"%s\", \"threads\": %d, \"passes\": %d, \"rays_emitted\": %llu, "
         "\"rays_traced\": %zu, \"occlusion_rays\": %zu, \"engine_seconds\": %.4f, "
         "\"raw_seconds\": %.4f, \"engine_rays_per_second\": %.4g, \"raw_rays_per_second\": %.4g, "
-        "\"ratio\": %.4f}\n",
+        "\"ratio\": %.4f, \"pair_ratios\": [%s]}\n",
         argv[1], threads, passes, static_cast<unsigned long long>(engine_stats.rays_emitted),
         rays.size(), occlusion, engine_seconds, raw_seconds, engine_rate, raw_rate,
-        engine_rate / raw_rate);
+        engine_rate / raw_rate, pair_ratios.c_str());
     return 0;
 }

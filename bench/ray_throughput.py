@@ -51,7 +51,7 @@ def main() -> None:
         r = json.loads(out)
         rows.append(f"| `{scene}` | {r['threads']} | {r['rays_emitted']:,} | {r['rays_traced']:,} "
                     f"| {r['engine_rays_per_second'] / 1e6:.2f} M/s | {r['raw_rays_per_second'] / 1e6:.2f} M/s "
-                    f"| **{r['ratio']:.0%}** |")
+                    f"| **{r['ratio']:.0%}** | {min(r['pair_ratios']):.0%}–{max(r['pair_ratios']):.0%} |")
         print(out.strip())
     update_section("ray_throughput", "\n".join([
         "## Forward-ray throughput against raw Embree",
@@ -63,10 +63,12 @@ def main() -> None:
         "other work on the machine. Target: the engine at least 60% of raw Embree. The daylit",
         "room has ~200 triangles, so Embree's traversal is nearly free and the engine's per-ray",
         "sampling and connection work dominate; the furnished room (~205k triangles) is closer",
-        "to a real model.",
+        "to a real model. The last column is the range of the ratio within single engine-raw",
+        "pairs: how much the machine's load moved it during the run.",
         "",
-        "| scene | threads | rays emitted | rays traced | engine | raw Embree | engine / raw |",
-        "|---|---|---|---|---|---|---|",
+        "| scene | threads | rays emitted | rays traced | engine | raw Embree | engine / raw "
+        "| pairs |",
+        "|---|---|---|---|---|---|---|---|",
         *rows,
     ]))
 

@@ -12,18 +12,6 @@ void Tally::clear() {
     touched.clear();
 }
 
-void Tally::add(const Tally& o) {
-    auto add_vec = [](std::vector<double>& a, const std::vector<double>& b) {
-        for (std::size_t i = 0; i < a.size(); ++i) a[i] += b[i];
-    };
-    add_vec(pixel_rgb, o.pixel_rgb);
-    add_vec(pixel_sq, o.pixel_sq);
-    add_vec(sensor_sum, o.sensor_sum);
-    add_vec(sensor_sq, o.sensor_sq);
-    add_vec(entries, o.entries);
-    useful += o.useful;
-}
-
 void Tally::drain(Tally& o) {
     for (uint32_t p : o.touched) {
         for (int c = 0; c < 3; ++c) {

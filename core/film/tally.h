@@ -32,9 +32,8 @@ struct alignas(64) Tally {
           sensor_sq(sensors),
           entries(pixels) {}
     void clear();
-    void add(const Tally& other);
-    // Adds a tally filled by fold_into and clears it, visiting only its touched pixels: the
-    // same sums as add() then clear().
+    // Adds a tally whose pixels are zero but for its touched ones (as fold_into fills it), and
+    // clears it: all of its sensors, its touched pixels only.
     void drain(Tally& other);
     Rgb pixel(std::size_t i) const {
         return {pixel_rgb[3 * i], pixel_rgb[3 * i + 1], pixel_rgb[3 * i + 2]};
@@ -52,8 +51,7 @@ Estimate estimate(double sum, double sum_sq, double n);
 class alignas(64) RayScratch {
   public:
     // `guided`: the rays may have guided bounces, so sensor samples are kept by vertex too.
-    RayScratch(std::size_t sensors, bool guided)
-        : sensor_value_(sensors, 0.0), guided_(guided) {}
+    RayScratch(std::size_t sensors, bool guided) : sensor_value_(sensors, 0.0), guided_(guided) {}
     // Each diffuse vertex opens with this, so that guided bounces learn what came after them.
     void begin_vertex() { ++vertex_; }
     void add_pixel(int pixel, Rgb value) { pixels_.push_back({pixel, vertex_, value}); }

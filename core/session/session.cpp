@@ -69,6 +69,7 @@ Session::Session(const SceneDesc& scene, std::optional<Camera> camera,
     chunk_guide_records_.resize(chunks);
     chunk_feedback_.resize(chunks);
     direct_stage_ = forward_ = direct_ = Tally(pixels, sensors_n);
+    direct_rows_.assign(height(), {});
 }
 
 Session::~Session() = default;
@@ -80,6 +81,7 @@ void Session::restart(std::optional<Camera> camera) {
     const std::size_t pixels = receivers_.pixel_count(), sensors_n = receivers_.sensors.size();
     for (Tally& t : chunk_tallies_) t = Tally(pixels, sensors_n);
     direct_stage_ = forward_ = direct_ = Tally(pixels, sensors_n);
+    direct_rows_.assign(height(), {});
     feedback_weights_ = FeedbackWeights(pixels, sensors_n);
     rays_ = 0;
     direct_samples_ = passes_ = 0;
@@ -170,6 +172,7 @@ bool Session::run_pass(const std::function<bool()>& stop) {
     // A discarded pass leaves the chunk tallies empty for the next one.
     auto discard = [&] {
         for (Tally& t : chunk_tallies_) t.clear();
+        direct_stage_.clear();  // part of a direct pass may be in it
         for (auto& r : chunk_guide_records_) r.clear();
         for (auto& f : chunk_feedback_) f.clear();
         return false;
@@ -178,9 +181,12 @@ bool Session::run_pass(const std::function<bool()>& stop) {
 
     const bool gather_direct = direct_samples_ < options_.direct_passes;
     if (gather_direct) {
-        // Every pixel and sensor is written below, so the stage needs no clearing.
+        // The stage is all zero here. Most pixels see no sky, sun or emitter: only the others
+        // are written, and listed by row, so that adding the stage visits them alone. Every
+        // sensor is written.
         const uint64_t direct_seed = mix_seed(pass_seed, 0xD1EC7);
         const int w = width(), h = height();
+        for (auto& row : direct_rows_) row.clear();
         arena_.execute([&] {
             tbb::parallel_for(0, h, [&](int y) {
                 if (aborted || stop()) {
@@ -191,10 +197,12 @@ bool Session::run_pass(const std::function<bool()>& stop) {
                     const int p = y * w + x;
                     Rng rng(direct_seed, static_cast<uint64_t>(p));
                     Rgb v = direct_light_.camera_sample(x, y, rng);
+                    if (v.r == 0 && v.g == 0 && v.b == 0) continue;
                     direct_stage_.pixel_rgb[3 * p] = v.r;
                     direct_stage_.pixel_rgb[3 * p + 1] = v.g;
                     direct_stage_.pixel_rgb[3 * p + 2] = v.b;
                     direct_stage_.pixel_sq[p] = v.luminance() * v.luminance();
+                    direct_rows_[y].push_back(static_cast<uint32_t>(p));
                 }
             });
             tbb::parallel_for(std::size_t(0), sensor_count(), [&](std::size_t s) {
@@ -208,6 +216,8 @@ bool Session::run_pass(const std::function<bool()>& stop) {
                 direct_stage_.sensor_sq[s] = e * e;
             });
         });
+        for (const auto& row : direct_rows_)
+            direct_stage_.touched.insert(direct_stage_.touched.end(), row.begin(), row.end());
         if (aborted) return discard();
     }
 
@@ -218,7 +228,7 @@ bool Session::run_pass(const std::function<bool()>& stop) {
         forward_.drain(t);
     }
     if (gather_direct) {
-        direct_.add(direct_stage_);
+        direct_.drain(direct_stage_);  // the same sums as adding the whole stage
         ++direct_samples_;
     }
     rays_ += n;

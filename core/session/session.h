@@ -112,6 +112,7 @@ class Session {
     std::vector<std::vector<RayFeedback>> chunk_feedback_;
     FeedbackWeights feedback_weights_;  // from the estimates after the last pass
     Tally direct_stage_;
+    std::vector<std::vector<uint32_t>> direct_rows_;  // per image row: its pixels in the stage
 
     mutable std::mutex results_mutex_;
     Tally forward_, direct_;  // forward rays; direct light (one sample per pass)
