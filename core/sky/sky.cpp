@@ -236,7 +236,7 @@ Sky::CellShape Sky::cell_shape(int cell) const {
 }
 
 // θ − θ_i = asin(sin θ cos θ_i − cos θ sin θ_i): on rows narrower than kSeriesRowWidth its
-// series to x⁹ is exact to double precision and several times cheaper than acos.
+// series to x⁹ is within 1e-15 of it and several times cheaper than acos.
 double Sky::angle_past_row(int i, double cos_theta, double sin_theta) const {
     if (theta_[i + 1] - theta_[i] > kSeriesRowWidth) return std::acos(cos_theta) - theta_[i];
     const double x = sin_theta * cos_theta_[i] - cos_theta * sin_theta_[i], x2 = x * x;
