@@ -20,8 +20,9 @@ struct alignas(64) Tally {
     // double): where emitted rays enter the visible scene, i.e. what a strategy has learned.
     std::vector<double> entries;
     uint64_t useful = 0;  // samples that added anything
-    // Pixels RayScratch::fold_into wrote since the last drain (a pixel may repeat): a pass of
-    // forward rays reaches few of them, so merging visits those and not the whole film.
+    // Pixels written since the last drain (a pixel may repeat), by RayScratch::fold_into or
+    // the session's direct stage: a pass reaches few of them, so merging visits those and not
+    // the whole film.
     std::vector<uint32_t> touched;
 
     Tally() = default;

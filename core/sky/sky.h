@@ -81,8 +81,9 @@ class Sky {
     void scale(double factor);
 
     std::vector<double> theta_deg_, phi_deg_, values_;
-    std::vector<double> theta_, phi_, cos_theta_, sin_theta_;  // radians
-    std::vector<double> inv_theta_width_;                      // 1 / (theta_[i+1] - theta_[i])
+    std::vector<double> theta_, phi_;            // radians
+    std::vector<double> cos_theta_, sin_theta_;  // of theta_
+    std::vector<double> inv_theta_width_;        // 1 / (theta_[i+1] - theta_[i])
     // Grid steps when the nodes are evenly spaced (as CIE tables are), else 0: then a cell is
     // found by division instead of a search.
     double theta_step_ = 0, phi_step_ = 0;

@@ -1,9 +1,11 @@
-// The learned strategies (adaptive, portal+adaptive) after training on synthetic feedback:
-// every ray's weight times the density the strategy reports is the source's radiance, and
-// the mean weight of rays through a window is the daylight flux through it, as for uniform.
+// The learned strategies (adaptive, portal+adaptive) after training on synthetic feedback, and
+// uniform's batches: every ray's weight times the density the strategy reports is the
+// source's radiance, and the mean weight of rays through a window is the daylight flux
+// through it, as for uniform's single draws.
 #include <gtest/gtest.h>
 
 #include <memory>
+#include <vector>
 
 #include "emission/adaptive_emission.h"
 #include "emission/portal_adaptive_emission.h"
@@ -59,11 +61,16 @@ struct Check {
     int bad_weight = 0, samples = 0;
 };
 
-Check sample_and_check(const EmissionStrategy& em, Rng& rng, int n) {
+// n rays, one sample() call each or, `batched`, batch_size() at a time as the session draws
+// them.
+Check sample_and_check(const EmissionStrategy& em, Rng& rng, int n, bool batched = false) {
     Check c;
     double sum = 0, sum_sq = 0;
+    std::vector<EmittedRay> batch(em.batch_size());
     for (int k = 0; k < n; ++k) {
-        const EmittedRay ray = em.sample(rng);
+        const int slot = k % em.batch_size();
+        if (batched && slot == 0) em.sample_batch(rng, batch.data(), em.batch_size());
+        const EmittedRay ray = batched ? batch[slot] : em.sample(rng);
         double x = 0;
         // A rejected proposal carries no radiance; any other ray whose weight came out black
         // (a density of 0 where the ray was drawn) is a bad weight too.
@@ -107,6 +114,47 @@ void expect_consistent(EmissionStrategy& em, const LightSources& sources, uint64
     std::printf("    %s: flux through the window %.4g ± %.2g, uniform %.4g ± %.2g (z = %.2f)\n",
                 em.name().c_str(), learned.mean_flux, learned.error, base.mean_flux, base.error, z);
     EXPECT_LT(std::abs(z), 4.0);
+}
+
+// uniform's batches, grouped by source: every weight exact, the flux through the window that
+// single draws give, each source's share of the rays its share of the flux, and a source
+// without flux never drawn.
+TEST_F(LearnedEmission, UniformBatchesAreIndependentDraws) {
+    const UniformEmission em(*sources_);
+    ASSERT_GT(em.batch_size(), 1);
+    Rng rng(13, 1), rng_single(13, 2);
+    const int n = 2000000;
+    const Check batched = sample_and_check(em, rng, n, true);
+    const Check single = sample_and_check(em, rng_single, n);
+    EXPECT_EQ(batched.bad_weight, 0);
+    EXPECT_LT(std::abs(batched.mean_flux - single.mean_flux),
+              4 * std::hypot(batched.error, single.error));
+
+    std::vector<EmittedRay> batch(em.batch_size());
+    int count[3] = {0, 0, 0};
+    const int batches = 20000;
+    for (int b = 0; b < batches; ++b) {
+        em.sample_batch(rng, batch.data(), em.batch_size());
+        for (const EmittedRay& ray : batch) ++count[static_cast<int>(ray.source)];
+    }
+    const double rays = static_cast<double>(batches) * em.batch_size();
+    for (Source source : {Source::Sky, Source::Sun, Source::Surface}) {
+        const double p = em.source_probability(source);
+        ASSERT_GT(p, 0);
+        EXPECT_LT(std::abs(count[static_cast<int>(source)] / rays - p),
+                  4 * std::sqrt(p * (1 - p) / rays));
+    }
+
+    const LightSources no_sun(*scene_, Sky::cie(12, 35, 190, 10000, 0), std::nullopt),
+        no_sky(*scene_, std::nullopt, Sun(35, 190, 60000));
+    for (const LightSources* sources : {&no_sun, &no_sky}) {
+        const UniformEmission partial(*sources);
+        const Source absent = sources == &no_sun ? Source::Sun : Source::Sky;
+        for (int b = 0; b < 2000; ++b) {
+            partial.sample_batch(rng, batch.data(), 1 + b % em.batch_size());
+            for (int k = 0; k < 1 + b % em.batch_size(); ++k) ASSERT_NE(batch[k].source, absent);
+        }
+    }
 }
 
 TEST_F(LearnedEmission, AdaptiveWeightsAreExact) {

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 #include "sky/sun.h"
@@ -126,13 +127,23 @@ TEST(Sky, DrawInCellCarriesTheTableLuminance) {
     const Sky fine = Sky::cie(12, 35, 235, 15000, 0);
     const Sky coarse = Sky::table({0, 30, 60, 90}, {0, 120, 240},
                                   {500, 500, 500, 300, 800, 200, 100, 900, 400, 50, 700, 600});
-    for (const Sky* sky : {&fine, &coarse}) {
+    // Rows of 2.8°, just under the series' limit, alternating 1 and 1000 cd/m²: the luminance
+    // follows θ - θ_i steeply, so every term of the series counts (and the 1000:1 contrast
+    // leaves rounding of ~1e-12 relative where the table is dim).
+    std::vector<double> theta, steep;
+    for (int i = 0; i <= 32; ++i) {
+        theta.push_back(90.0 * i / 32);
+        steep.insert(steep.end(), {i % 2 ? 1000.0 : 1.0, i % 2 ? 1000.0 : 1.0});
+    }
+    const Sky edge = Sky::table(theta, {0, 180}, steep);
+    for (const auto& [sky, tolerance] :
+         {std::pair{&fine, 1e-12}, {&coarse, 1e-12}, {&edge, 1e-11}}) {
         for (int k = 0; k < 20000; ++k) {
             const int cell = (k * 7919) % sky->cell_count();
             const double u1 = (k % 101 + 0.5) / 101, u2 = (k % 97 + 0.5) / 97;
             const Sky::Direction d = sky->sample_in_cell(cell, u1, u2);
             ASSERT_EQ(sky->cell_of(d.v), cell);
-            ASSERT_NEAR(d.luminance, sky->luminance(d.v), 1e-12 * sky->luminance(d.v))
+            ASSERT_NEAR(d.luminance, sky->luminance(d.v), tolerance * sky->luminance(d.v))
                 << "cell " << cell;
         }
     }
