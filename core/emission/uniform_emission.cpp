@@ -13,22 +13,22 @@ UniformEmission::UniformEmission(const LightSources& sources)
     }
 }
 
+// source_choice_.sample(u) by two comparisons: an empty bin's range is empty, and the last
+// edge is 1.
+Source UniformEmission::source_for(double u) const {
+    return static_cast<Source>((u >= source_choice_.cdf(1)) + (u >= source_choice_.cdf(2)));
+}
+
 EmittedRay UniformEmission::sample(Rng& rng) const {
-    return sample_source(static_cast<Source>(source_choice_.sample(rng.uniform())), rng);
+    return sample_source(source_for(rng.uniform()), rng);
 }
 
 // Each ray's source drawn as sample() draws it, then the rays made source by source: given the
 // counts, the rays of a source are independent draws from it, so the batch is n independent
 // rays in another order.
 void UniformEmission::sample_batch(Rng& rng, EmittedRay* rays, int n) const {
-    // source_choice_.sample(u) by two comparisons: an empty bin's range is empty, and the
-    // last edge is 1.
-    const double sun_from = source_choice_.cdf(1), surface_from = source_choice_.cdf(2);
     int count[3] = {0, 0, 0};
-    for (int i = 0; i < n; ++i) {
-        const double u = rng.uniform();
-        ++count[(u >= sun_from) + (u >= surface_from)];
-    }
+    for (int i = 0; i < n; ++i) ++count[static_cast<int>(source_for(rng.uniform()))];
     int k = 0;
     for (int source = 0; source < 3; ++source)
         for (int i = 0; i < count[source]; ++i)

@@ -28,6 +28,7 @@ class UniformEmission : public EmissionStrategy {
     // Rays drawn source by source: long enough runs that the sky-or-sun branch, a ~16 ns
     // misprediction per ray when drawn one at a time, predicts.
     static constexpr int kBatch = 64;
+    Source source_for(double u) const;  // the source a uniform number u chooses
     EmittedRay sample_daylight(Source source, Rng& rng) const;
 
     const LightSources& sources_;
