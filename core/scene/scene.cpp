@@ -13,6 +13,22 @@ namespace {
 
 // Glass panes a shadow ray may cross before it is treated as blocked.
 constexpr int kMaxGlassCrossings = 32;
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+// Lane k of a packet: a ray from o along d with no far limit.
+void set_lane(RTCRay16& ray, int k, Vec3 o, Vec3 d, float tnear) {
+    ray.org_x[k] = static_cast<float>(o.x);
+    ray.org_y[k] = static_cast<float>(o.y);
+    ray.org_z[k] = static_cast<float>(o.z);
+    ray.dir_x[k] = static_cast<float>(d.x);
+    ray.dir_y[k] = static_cast<float>(d.y);
+    ray.dir_z[k] = static_cast<float>(d.z);
+    ray.tnear[k] = tnear;
+    ray.tfar[k] = std::numeric_limits<float>::infinity();
+    ray.time[k] = 0.0f;
+    ray.mask[k] = 0xFFFFFFFF;
+    ray.flags[k] = 0;
+}
 
 }  // namespace
 
@@ -86,20 +102,24 @@ void Scene::record(Vec3 o, Vec3 d, double tnear, double tfar, bool occlusion) co
     (*ray_log_)[slot].push_back(r);
 }
 
+Hit Scene::hit_at(Vec3 o, Vec3 d, float t, uint32_t triangle) const {
+    Hit h;
+    h.found = true;
+    h.t = t;
+    h.triangle = triangle;
+    h.point = o + d * h.t;
+    h.normal = normals_[triangle];
+    return h;
+}
+
 Hit Scene::intersect(Vec3 o, Vec3 d, double tnear, double tfar) const {
     if (ray_log_) record(o, d, tnear, tfar, false);
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     RTCRayHit rh = embree_ray(o, d, tnear, tfar);
     rtcIntersect1(rtc_scene_.get(), &ctx, &rh);
-    Hit h;
-    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return h;
-    h.found = true;
-    h.t = rh.ray.tfar;
-    h.triangle = rh.hit.primID;
-    h.point = o + d * h.t;
-    h.normal = normals_[h.triangle];
-    return h;
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return Hit{};
+    return hit_at(o, d, rh.ray.tfar, rh.hit.primID);
 }
 
 double Scene::transmittance(Vec3 o, Vec3 d, double distance) const {
@@ -117,19 +137,90 @@ double Scene::transmittance(Vec3 o, Vec3 d, double distance) const {
     return walk.hit.found ? 0.0 : walk.carried;
 }
 
+bool Scene::crosses_pane(Vec3 d, ThroughGlass& walk) const {
+    if (!walk.hit.found) return false;
+    const Material& m = material(walk.hit.triangle);
+    if (m.kind != Material::Kind::Glass) return false;
+    walk.carried *= thin_glass(dot(d, walk.hit.normal), m.ior, m.transmissivity).transmittance;
+    return true;
+}
+
 Scene::ThroughGlass Scene::trace_through_glass(Vec3 o, Vec3 d, double tfar) const {
     ThroughGlass walk;
     double travelled = 0.0;
     for (int crossing = 0; crossing <= kMaxGlassCrossings; ++crossing) {
         walk.hit = intersect(o + d * travelled, d, crossing ? epsilon_ : 0.0, tfar - travelled);
-        if (!walk.hit.found) return walk;
-        const Material& m = material(walk.hit.triangle);
-        if (m.kind != Material::Kind::Glass) return walk;
-        walk.carried *= thin_glass(dot(d, walk.hit.normal), m.ior, m.transmissivity).transmittance;
+        if (!crosses_pane(d, walk)) return walk;
         travelled += walk.hit.t;
     }
     walk.carried = 0.0;  // a stack of panes this deep lets nothing through
     return walk;
+}
+
+void Scene::trace_through_glass(Vec3 o, const Vec3* dirs, int n, ThroughGlass* walks) const {
+    if (n == 0) return;
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    alignas(64) int valid[kPacket];
+    alignas(64) RTCRayHit16 rh;
+    Vec3 origins[kPacket];
+    for (int k = 0; k < kPacket; ++k) {
+        valid[k] = k < n ? -1 : 0;
+        if (k < n) {
+            walks[k] = ThroughGlass{};
+            origins[k] = o;
+        }
+    }
+    for (int crossing = 0; crossing <= kMaxGlassCrossings; ++crossing) {
+        const float tnear = crossing ? static_cast<float>(epsilon_) : 0.0f;
+        for (int k = 0; k < n; ++k) {
+            if (!valid[k]) continue;
+            if (ray_log_) record(origins[k], dirs[k], tnear, kInfinity, false);
+            set_lane(rh.ray, k, origins[k], dirs[k], tnear);
+            rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+        }
+        rtcIntersect16(valid, rtc_scene_.get(), &ctx, &rh);
+        bool any = false;
+        for (int k = 0; k < n; ++k) {
+            if (!valid[k]) continue;
+            walks[k].hit = rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID
+                               ? Hit{}
+                               : hit_at(origins[k], dirs[k], rh.ray.tfar[k], rh.hit.primID[k]);
+            if (crosses_pane(dirs[k], walks[k])) {
+                origins[k] = walks[k].hit.point;
+                any = true;
+            } else {
+                valid[k] = 0;
+            }
+        }
+        if (!any) return;
+    }
+    for (int k = 0; k < n; ++k)
+        if (valid[k]) walks[k].carried = 0.0;  // as for one ray: too deep a stack of panes
+}
+
+void Scene::transmittance_to_sky(Vec3 o, const Vec3* dirs, int n, double* out) const {
+    if (n == 0) return;
+    if (has_glass_) {
+        ThroughGlass walks[kPacket];
+        trace_through_glass(o, dirs, n, walks);
+        for (int k = 0; k < n; ++k) out[k] = walks[k].hit.found ? 0.0 : walks[k].carried;
+        return;
+    }
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    alignas(64) int valid[kPacket];
+    alignas(64) RTCRay16 ray;
+    for (int k = 0; k < kPacket; ++k) {
+        valid[k] = k < n ? -1 : 0;
+        if (k >= n) continue;
+        if (ray_log_) record(o, dirs[k], 0.0, kInfinity, true);
+        set_lane(ray, k, o, dirs[k], 0.0f);
+    }
+    rtcOccluded16(valid, rtc_scene_.get(), &ctx, &ray);
+    for (int k = 0; k < n; ++k) out[k] = ray.tfar[k] < 0 ? 0.0 : 1.0;
 }
 
 }  // namespace fenestra

@@ -40,6 +40,14 @@ class Scene {
     };
     ThroughGlass trace_through_glass(Vec3 origin, Vec3 direction, double tfar) const;
 
+    // Rays that leave one point (the camera, a sensor) are traced together as one Embree
+    // packet of up to kPacket rays: many times faster than one by one when they are coherent.
+    static constexpr int kPacket = 16;
+    // trace_through_glass with no far limit for n <= kPacket directions from `origin`.
+    void trace_through_glass(Vec3 origin, const Vec3* directions, int n, ThroughGlass* walks) const;
+    // transmittance(origin, directions[k], infinity) for n <= kPacket directions.
+    void transmittance_to_sky(Vec3 origin, const Vec3* directions, int n, double* out) const;
+
     const Material& material(uint32_t triangle) const {
         return materials_[material_ids_[triangle]];
     }
@@ -63,6 +71,9 @@ class Scene {
 
   private:
     void record(Vec3 o, Vec3 d, double tnear, double tfar, bool occlusion) const;
+    Hit hit_at(Vec3 o, Vec3 d, float t, uint32_t triangle) const;
+    // Crosses the pane `walk` has just hit; false when the hit ends the walk instead.
+    bool crosses_pane(Vec3 d, ThroughGlass& walk) const;
 
     EmbreeDevice device_;
     EmbreeScene rtc_scene_;

@@ -193,16 +193,20 @@ bool Session::run_pass(const std::function<bool()>& stop) {
                     aborted = true;
                     return;
                 }
-                for (int x = 0; x < w; ++x) {
-                    const int p = y * w + x;
-                    Rng rng(direct_seed, static_cast<uint64_t>(p));
-                    Rgb v = direct_light_.camera_sample(x, y, rng);
-                    if (v.r == 0 && v.g == 0 && v.b == 0) continue;
-                    direct_stage_.pixel_rgb[3 * p] = v.r;
-                    direct_stage_.pixel_rgb[3 * p + 1] = v.g;
-                    direct_stage_.pixel_rgb[3 * p + 2] = v.b;
-                    direct_stage_.pixel_sq[p] = v.luminance() * v.luminance();
-                    direct_rows_[y].push_back(static_cast<uint32_t>(p));
+                for (int x0 = 0; x0 < w; x0 += Scene::kPacket) {
+                    const int n = std::min(Scene::kPacket, w - x0);
+                    Rgb values[Scene::kPacket];
+                    direct_light_.camera_samples(x0, y, n, direct_seed, values);
+                    for (int k = 0; k < n; ++k) {
+                        const Rgb v = values[k];
+                        if (v.r == 0 && v.g == 0 && v.b == 0) continue;
+                        const int p = y * w + x0 + k;
+                        direct_stage_.pixel_rgb[3 * p] = v.r;
+                        direct_stage_.pixel_rgb[3 * p + 1] = v.g;
+                        direct_stage_.pixel_rgb[3 * p + 2] = v.b;
+                        direct_stage_.pixel_sq[p] = v.luminance() * v.luminance();
+                        direct_rows_[y].push_back(static_cast<uint32_t>(p));
+                    }
                 }
             });
             tbb::parallel_for(std::size_t(0), sensor_count(), [&](std::size_t s) {

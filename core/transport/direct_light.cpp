@@ -36,49 +36,73 @@ DirectLight::DirectLight(const LightSources& sources, const Receivers& receivers
     }
 }
 
-Rgb DirectLight::camera_sample(int x, int y, Rng& rng) const {
+void DirectLight::camera_samples(int x0, int y, int n, uint64_t seed, Rgb* radiance) const {
     const Camera& cam = *receivers_.camera;
-    Vec3 d = cam.direction(x + rng.uniform(), y + rng.uniform());
-    auto walk = sources_.scene().trace_through_glass(cam.position, d,
-                                                     std::numeric_limits<double>::infinity());
-    if (walk.hit.found) {
-        const Material& m = sources_.scene().material(walk.hit.triangle);
-        return m.kind == Material::Kind::Emitter ? m.luminance * walk.carried : Rgb();
+    Vec3 dirs[Scene::kPacket];
+    for (int k = 0; k < n; ++k) {
+        Rng rng(seed, static_cast<uint64_t>(y) * cam.width + x0 + k);
+        const double jx = rng.uniform(), jy = rng.uniform();
+        dirs[k] = cam.direction(x0 + k + jx, y + jy);
     }
-    double l = sources_.sky_luminance(d);
-    if (sources_.sun() && sources_.sun()->contains(d)) l += sources_.sun()->luminance();
-    return Rgb(walk.carried * l);
+    Scene::ThroughGlass walks[Scene::kPacket];
+    sources_.scene().trace_through_glass(cam.position, dirs, n, walks);
+    for (int k = 0; k < n; ++k) {
+        const Scene::ThroughGlass& walk = walks[k];
+        if (walk.hit.found) {
+            const Material& m = sources_.scene().material(walk.hit.triangle);
+            radiance[k] = m.kind == Material::Kind::Emitter ? m.luminance * walk.carried : Rgb();
+            continue;
+        }
+        double l = sources_.sky_luminance(dirs[k]);
+        if (sources_.sun() && sources_.sun()->contains(dirs[k])) l += sources_.sun()->luminance();
+        radiance[k] = Rgb(walk.carried * l);
+    }
 }
 
 double DirectLight::sensor_sample(std::size_t s, Rng& rng) const {
     const Scene& scene = sources_.scene();
     const Vec3 p = receivers_.sensors.points[s], n = receivers_.sensors.normals[s];
+    // Directions are drawn a packet at a time; only those that carry light are traced.
+    Vec3 dirs[Scene::kPacket];
+    double weights[Scene::kPacket], carried[Scene::kPacket];
+    int lit = 0;
+    auto weighted_sum = [&] {
+        scene.transmittance_to_sky(p, dirs, lit, carried);
+        double sum = 0;
+        for (int j = 0; j < lit; ++j) sum += weights[j] * carried[j];
+        lit = 0;
+        return sum;
+    };
     double e = 0;
     const Distribution1D& table = sky_tables_[sensor_table_[s]];
     if (sources_.sky() && !table.empty()) {
         const Sky& sky = *sources_.sky();
         double sum = 0;
-        for (int k = 0; k < sky_samples_; ++k) {
-            // Stratified through the table: each sample gets its own slice of the CDF.
-            int cell = static_cast<int>(table.sample((k + rng.uniform()) / sky_samples_));
-            Sky::Direction d = sky.sample_in_cell(cell, rng.uniform(), rng.uniform());
-            const Vec3 v = d.v;
-            double f = d.luminance * std::max(0.0, dot(v, n));
-            if (f == 0) continue;
-            double pdf = table.pmf(cell) / sky.cell_solid_angle(cell);
-            sum += f / pdf * scene.transmittance(p, v, std::numeric_limits<double>::infinity());
+        for (int k0 = 0; k0 < sky_samples_; k0 += Scene::kPacket) {
+            for (int k = k0; k < std::min(sky_samples_, k0 + Scene::kPacket); ++k) {
+                // Stratified through the table: each sample gets its own slice of the CDF.
+                int cell = static_cast<int>(table.sample((k + rng.uniform()) / sky_samples_));
+                Sky::Direction d = sky.sample_in_cell(cell, rng.uniform(), rng.uniform());
+                double f = d.luminance * std::max(0.0, dot(d.v, n));
+                if (f == 0) continue;
+                dirs[lit] = d.v;
+                weights[lit++] = f * sky.cell_solid_angle(cell) / table.pmf(cell);
+            }
+            sum += weighted_sum();
         }
         e += sum / sky_samples_;
     }
     if (const auto& sun = sources_.sun(); sun) {
-        double sum = 0;
+        static_assert(kSunSamples <= Scene::kPacket, "the sun's samples are one packet");
         for (int k = 0; k < kSunSamples; ++k) {
             Vec3 v = sun->sample((k + rng.uniform()) / kSunSamples, rng.uniform());
             double c = dot(v, n);
-            if (c > 0 && v.z > 0)
-                sum += c * scene.transmittance(p, v, std::numeric_limits<double>::infinity());
+            if (c > 0 && v.z > 0) {
+                dirs[lit] = v;
+                weights[lit++] = c;
+            }
         }
-        e += sun->normal_illuminance() * sum / kSunSamples;
+        e += sun->normal_illuminance() * weighted_sum() / kSunSamples;
     }
     return e;
 }

@@ -15,8 +15,10 @@ class DirectLight {
     // sky_samples: sky directions per sensor per call to sensor_sample.
     DirectLight(const LightSources& sources, const Receivers& receivers, int sky_samples);
 
-    // Radiance along a jittered camera ray through pixel (x, y).
-    Rgb camera_sample(int x, int y, Rng& rng) const;
+    // Radiance along jittered camera rays through pixels (x0 + k, y), k < n <= Scene::kPacket,
+    // traced as one packet. Pixel p's jitter is stream p of `seed`: the same whatever the
+    // scheduling.
+    void camera_samples(int x0, int y, int n, uint64_t seed, Rgb* radiance) const;
     // One estimate of the direct daylight illuminance (lux) at sensor s.
     double sensor_sample(std::size_t s, Rng& rng) const;
 

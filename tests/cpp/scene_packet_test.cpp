@@ -1,0 +1,92 @@
+// Packets of rays from one point (camera, sensor) against the same rays traced one at a time:
+// the same surfaces, distances and glass transmittances, lane by lane.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "math/rng.h"
+#include "scene/scene.h"
+
+namespace fenestra {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+void quad(SceneDesc& d, const char* name, Vec3 o, Vec3 u, Vec3 v, const Material& m) {
+    std::vector<double> verts;
+    for (Vec3 p : {o, o + u, o + u + v, o + v}) verts.insert(verts.end(), {p.x, p.y, p.z});
+    d.add_mesh(name, verts, {0, 1, 2, 0, 2, 3}, m, {});
+}
+
+// A floor and a wall with a window of two stacked panes, a third pane on its own, a blocker
+// and open sky: every kind of walk (miss, glass then sky, glass then surface, blocked).
+SceneDesc panes(bool with_glass) {
+    SceneDesc d;
+    const Material glass = with_glass ? Material::glass(1.52, 0.96) : Material::black();
+    quad(d, "floor", {-4, -4, 0}, {8, 0, 0}, {0, 8, 0}, Material::diffuse(Rgb(0.3)));
+    quad(d, "pane_a", {-1, 2, 0.5}, {2, 0, 0}, {0, 0, 1.5}, glass);
+    quad(d, "pane_b", {-1, 2.1, 0.5}, {2, 0, 0}, {0, 0, 1.5}, glass);
+    quad(d, "skylight", {-1, -1, 2.5}, {2, 0, 0}, {0, 2, 0}, glass);
+    quad(d, "blocker", {2, -1, 0.2}, {0, 2, 0}, {0, 0, 2}, Material::diffuse(Rgb(0.5)));
+    return d;
+}
+
+std::vector<Vec3> directions(int n, uint64_t seed) {
+    Rng rng(seed, 1);
+    std::vector<Vec3> dirs;
+    for (int k = 0; k < n; ++k) {
+        const double z = 1 - 2 * rng.uniform(), phi = 2 * std::acos(-1.0) * rng.uniform();
+        const double r = std::sqrt(1 - z * z);
+        dirs.push_back({r * std::cos(phi), r * std::sin(phi), z});
+    }
+    return dirs;
+}
+
+TEST(ScenePacket, ThroughGlassMatchesOneRayAtATime) {
+    Scene scene(panes(true));
+    const Vec3 o{0.1, 0.2, 1.0};
+    int glass_then_more = 0;
+    for (int n : {Scene::kPacket, 5, 1}) {
+        for (uint64_t seed = 0; seed < 200; ++seed) {
+            const std::vector<Vec3> dirs = directions(n, seed);
+            Scene::ThroughGlass walks[Scene::kPacket];
+            scene.trace_through_glass(o, dirs.data(), n, walks);
+            for (int k = 0; k < n; ++k) {
+                const Scene::ThroughGlass one = scene.trace_through_glass(o, dirs[k], kInf);
+                ASSERT_EQ(walks[k].hit.found, one.hit.found);
+                EXPECT_NEAR(walks[k].carried, one.carried, 1e-12);
+                if (one.carried < 1 && one.carried > 0) ++glass_then_more;
+                if (!one.hit.found) continue;
+                EXPECT_EQ(walks[k].hit.triangle, one.hit.triangle);
+                EXPECT_NEAR(length(walks[k].hit.point - one.hit.point), 0, 1e-5);
+            }
+        }
+    }
+    EXPECT_GT(glass_then_more, 100);  // the panes were crossed, not only missed
+}
+
+TEST(ScenePacket, TransmittanceToSkyMatchesOneRayAtATime) {
+    for (bool with_glass : {true, false}) {
+        Scene scene(panes(with_glass));
+        const Vec3 o{0.1, 0.2, 1.0};
+        int clear = 0, blocked = 0;
+        for (uint64_t seed = 0; seed < 200; ++seed) {
+            const std::vector<Vec3> dirs = directions(Scene::kPacket - seed % 3, seed);
+            const int n = static_cast<int>(dirs.size());
+            double t[Scene::kPacket];
+            scene.transmittance_to_sky(o, dirs.data(), n, t);
+            for (int k = 0; k < n; ++k) {
+                const double one = scene.transmittance(o, dirs[k], kInf);
+                EXPECT_NEAR(t[k], one, 1e-12);
+                clear += one == 1;
+                blocked += one == 0;
+            }
+        }
+        EXPECT_GT(clear, 100);
+        EXPECT_GT(blocked, 100);
+    }
+}
+
+}  // namespace
+}  // namespace fenestra
