@@ -61,7 +61,7 @@ def main() -> None:
         "through `rtcIntersect1` / `rtcOccluded1` on a task arena of the same size. Each figure",
         "is the best of 5 runs; engine and raw runs alternate, so both meet the same load from",
         "other work on the machine. Target: the engine at least 60% of raw Embree. The daylit",
-        "room has ~200 triangles, so Embree's traversal is nearly free and the engine's per-ray",
+        "room has 44 triangles, so Embree's traversal is nearly free and the engine's per-ray",
         "sampling and connection work dominate; the furnished room (~205k triangles) is closer",
         "to a real model. The last column is the range of the ratio within single engine-raw",
         "pairs: how much the machine's load moved it during the run.",

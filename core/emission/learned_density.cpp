@@ -61,7 +61,7 @@ void LearnedDensity::update() {
             // Each child starts from the parent's mean, worth at most prior_samples samples:
             // the parent's light may lie in one child alone, and Q pools over every pass, so
             // the parent's whole sums shared out would hold the other three at its mean for
-            // good (on the house, 3% of the sun's rays then entered the camera's room, 11% now).
+            // good (on the house, 2% of the rays then entered the camera's room, 11% now).
             const double inherited = std::min(b.count[l] / 4, settings_.prior_samples);
             const double mean = b.count[l] > 0 ? b.q_sum[l] / b.count[l] : 0.0;
             b.count[l] = inherited;
