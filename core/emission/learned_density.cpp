@@ -58,15 +58,11 @@ void LearnedDensity::update() {
                 leaf.size * leaf.size * b.value[l] <= settings_.split_fraction * bin_mass)
                 continue;
             b.tree.split(l);
-            // Each child starts from the parent's mean, worth at most prior_samples samples:
-            // the parent's light may lie in one child alone, and Q pools over every pass, so
-            // the parent's whole sums shared out would hold the other three at its mean for
-            // good (on the house, 2% of the rays then entered the camera's room, 11% now).
-            const double inherited = std::min(b.count[l] / 4, settings_.prior_samples);
-            const double mean = b.count[l] > 0 ? b.q_sum[l] / b.count[l] : 0.0;
-            b.count[l] = inherited;
-            b.q_sum[l] = mean * inherited;
-            for (std::vector<double>* v : {&b.q_sum, &b.count}) v->insert(v->end(), 3, (*v)[l]);
+            // The four children start from the parent's sums, shared out.
+            for (std::vector<double>* v : {&b.q_sum, &b.count}) {
+                (*v)[l] /= 4;
+                v->insert(v->end(), 3, (*v)[l]);
+            }
             leaves += 3;
         }
     }

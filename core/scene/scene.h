@@ -41,7 +41,8 @@ class Scene {
     ThroughGlass trace_through_glass(Vec3 origin, Vec3 direction, double tfar) const;
 
     // Rays that leave one point (the camera, a sensor) are traced together as one Embree
-    // packet of up to kPacket rays: many times faster than one by one when they are coherent.
+    // packet of up to kPacket rays: a row's camera rays ran 2-5 times faster so than one by
+    // one (docs/PERFORMANCE.md).
     static constexpr int kPacket = 16;
     // trace_through_glass with no far limit for n <= kPacket directions from `origin`.
     void trace_through_glass(Vec3 origin, const Vec3* directions, int n, ThroughGlass* walks) const;

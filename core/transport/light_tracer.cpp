@@ -14,11 +14,6 @@ namespace {
 // A path this long has carried nothing measurable for hundreds of bounces; it only guards
 // against a scene of perfect reflectors.
 constexpr int kMaxVertices = 1024;
-// Russian roulette against what the ray was emitted with: a path carries on in full until its
-// flux falls below this share of that, and survivors keep the share. Roulette with probability
-// max(ρ) at every bounce made the few rays that survive a sunlit ground (ρ 0.2) carry 5 times
-// its light into the windows; on the house that doubled the region's error.
-constexpr double kRouletteFloor = 0.1;
 
 Vec3 reflect(Vec3 d, Vec3 n) {
     return d - n * (2 * dot(d, n));
@@ -121,7 +116,7 @@ void LightTracer::trace(const EmittedRay& ray, Rng& rng, RayScratch& out) const 
         if (first_diffuse && pixel >= 0) out.set_entry(pixel);
         first_diffuse = false;
         connect_to_sensors(x, side, reflected / kPi, out);
-        const double survive = std::min(1.0, reflected.max() / (kRouletteFloor * ray.flux.max()));
+        double survive = std::min(1.0, m.reflectance.max());
         if (rng.uniform() >= survive) return;
         flux = reflected / survive;
         if (guide_) {

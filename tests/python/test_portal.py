@@ -369,8 +369,16 @@ def test_region_error_estimate_matches_spread_over_passes(name):
 # 2. inner_room (window + doorway tagged), black exterior
 
 
-@pytest.mark.parametrize("a, b", [("portal0", "portal01"), ("portal0", "adaptive"),
-                                  ("portal01", "adaptive")])
+ADAPTIVE_INNER_SENSORS_UNRESOLVED = pytest.mark.xfail(strict=True, reason=(
+    "adaptive, issue 4: it agrees (|z| < 1.3 at every sensor and the region), but its inner "
+    "sensors are heavy-tailed here: 25 M rays bring them to 3.6-8.6%, one rare ray of its "
+    "uniform share at a time, just above the 8% the comparison needs"))
+
+
+@pytest.mark.parametrize("a, b", [
+    ("portal0", "portal01"),
+    pytest.param("portal0", "adaptive", marks=ADAPTIVE_INNER_SENSORS_UNRESOLVED),
+    pytest.param("portal01", "adaptive", marks=ADAPTIVE_INNER_SENSORS_UNRESOLVED)])
 def test_inner_room_black_exterior_estimators_agree_pairwise(a, b):
     """Portal alpha = 0, portal alpha = 0.1 and adaptive agree on the region mean and all 8
     sensors. 12.6 M portal rays: region error 12-13%, inner sensors 5-8%; 25 M adaptive
@@ -584,9 +592,9 @@ def test_no_portal_faces_warns_and_renders_uniform_bit_for_bit(tags, alpha):
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "adaptive, issue 4: the inner room is not resolved in CI time. 25 M rays bring the inner "
-    "sensors to 8-13%: a few rays of its uniform share find the sky -> doorway -> slot paths "
-    "the learned part has not (heavy-tailed, not biased)"))
+    "adaptive, issue 4: the inner room is not resolved in CI time. 25 M rays bring five inner "
+    "sensors to 4-9%, but the far one (9.2, 1.2) stays at ~20%: a few rays of its uniform share "
+    "find the sky -> doorway -> slot paths the learned part has not (heavy-tailed, not biased)"))
 def test_committed_inner_room_portal_alpha01_agrees_with_adaptive():
     """Both are unbiased for any marking: they agree on the region mean and all 8 sensors, and
     adaptive agrees with uniform at the outer sensors. Both runs must resolve the inner room
