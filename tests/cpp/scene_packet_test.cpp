@@ -19,8 +19,8 @@ void quad(SceneDesc& d, const char* name, Vec3 o, Vec3 u, Vec3 v, const Material
     d.add_mesh(name, verts, {0, 1, 2, 0, 2, 3}, m, {});
 }
 
-// A floor and a wall with a window of two stacked panes, a third pane on its own, a blocker
-// and open sky: every kind of walk (miss, glass then sky, glass then surface, blocked).
+// A floor, two stacked panes, a third pane overhead on its own, a blocker and open sky: every
+// kind of walk (miss, glass then sky, glass then surface, blocked).
 SceneDesc panes(bool with_glass) {
     SceneDesc d;
     const Material glass = with_glass ? Material::glass(1.52, 0.96) : Material::black();
