@@ -25,6 +25,7 @@ add_library(fenestra_core STATIC
   emission/emission_factory.cpp
   transport/bounce_guide.cpp
   transport/light_tracer.cpp
+  transport/portal_bounce.cpp
   transport/direct_light.cpp
   session/session.cpp
   io/image_output.cpp

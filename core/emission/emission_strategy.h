@@ -12,6 +12,8 @@
 
 namespace fenestra {
 
+class Portals;
+
 class EmissionStrategy {
   public:
     virtual ~EmissionStrategy() = default;
@@ -37,6 +39,9 @@ class EmissionStrategy {
     // Between passes, with no tracing under way: rebuild whatever was learned.
     virtual void end_pass() {}
     virtual std::vector<std::string> warnings() const { return {}; }
+    // The openings the strategy sends light through, if any: the tracer aims the bounces of
+    // light that lands outside at them (transport/portal_bounce.h).
+    virtual const Portals* portals() const { return nullptr; }
     // What the strategy has learned, for stats(): named numbers.
     virtual std::vector<std::pair<std::string, double>> state() const { return {}; }
 };

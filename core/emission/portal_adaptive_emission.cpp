@@ -29,9 +29,9 @@ PortalAdaptiveEmission::PortalAdaptiveEmission(const LightSources& sources, doub
     : sources_(sources),
       portal_(sources, PortalEmission::kDefaultDefensive),
       defensive_(defensive),
-      triangles_(portal_.portals().triangles().size()),
+      triangles_(portal_.portals()->triangles().size()),
       regions_(sources, AdaptiveEmission::kThetaRegions, AdaptiveEmission::kPhiRegions) {
-    const Portals& portals = portal_.portals();
+    const Portals& portals = *portal_.portals();
     if (portals.empty()) {
         adaptive_ =
             std::make_unique<AdaptiveEmission>(sources, AdaptiveEmission::kDefaultDefensive);
@@ -73,7 +73,7 @@ double PortalAdaptiveEmission::learned_density(const EmittedRay& ray,
     const Vec3 v = -ray.direction;
     const int r = regions_.region_of(ray.source, v);
     if (r < 0) return 0.0;
-    const Portals& portals = portal_.portals();
+    const Portals& portals = *portal_.portals();
     // Σ over the crossed triangles of what proposing through each gives, then 1/N: per
     // triangle P(bin) p(v | bin) p(point | bin) / |v·n_t|, where the learned density per unit
     // area of the square [-1,1]² (area 4) is 4 / S_t per unit area of the triangle.
@@ -107,14 +107,14 @@ double PortalAdaptiveEmission::mixture(const EmittedRay& ray, double adaptive_de
 }
 
 double PortalAdaptiveEmission::density(const EmittedRay& ray) const {
-    if (portal_.portals().empty()) return adaptive_->density(ray);
+    if (portal_.portals()->empty()) return adaptive_->density(ray);
     std::vector<PortalCrossing> crossings;
-    portal_.portals().crossings(ray.origin, ray.direction, &crossings);
+    portal_.portals()->crossings(ray.origin, ray.direction, &crossings);
     return mixture(ray, adaptive_->density(ray), crossings);
 }
 
 EmittedRay PortalAdaptiveEmission::propose_learned(Rng& rng) const {
-    const Portals& portals = portal_.portals();
+    const Portals& portals = *portal_.portals();
     const LearnedDensity::Draw d = learned_->sample(rng);
     const int r = d.bin / static_cast<int>(triangles_);
     const std::size_t t = d.bin % triangles_;
@@ -144,12 +144,12 @@ EmittedRay PortalAdaptiveEmission::propose_learned(Rng& rng) const {
 }
 
 EmittedRay PortalAdaptiveEmission::sample(Rng& rng) const {
-    if (portal_.portals().empty()) return adaptive_->sample(rng);
+    if (portal_.portals()->empty()) return adaptive_->sample(rng);
     if (rng.uniform() >= kAdaptiveShare) return sample_through_portals(rng);
     auto [ray, adaptive_density] = adaptive_->draw(rng);
     ray.part = kAdaptivePart;
     std::vector<PortalCrossing> crossings;
-    portal_.portals().crossings(ray.origin, ray.direction, &crossings);
+    portal_.portals()->crossings(ray.origin, ray.direction, &crossings);
     const double m = mixture(ray, adaptive_density, crossings);
     ray.flux = m > 0 ? ray.radiance / m : Rgb();
     return ray;
@@ -165,7 +165,7 @@ EmittedRay PortalAdaptiveEmission::sample_through_portals(Rng& rng) const {
         return ray;
     }
     std::vector<PortalCrossing> crossings;
-    const int n = portal_.portals().crossings(ray.origin, ray.direction, &crossings);
+    const int n = portal_.portals()->crossings(ray.origin, ray.direction, &crossings);
     // A learned proposal through N portals is kept with probability 1/N (density 5).
     if (learned_proposal && (n == 0 || rng.uniform() * n >= 1.0)) {
         ray.radiance = Rgb();
@@ -183,7 +183,7 @@ EmittedRay PortalAdaptiveEmission::sample_through_portals(Rng& rng) const {
 }
 
 void PortalAdaptiveEmission::feedback(const EmittedRay& ray, double sum_a2) {
-    if (portal_.portals().empty() || ray.part == kAdaptivePart)
+    if (portal_.portals()->empty() || ray.part == kAdaptivePart)
         return adaptive_->feedback(ray, sum_a2);
     learned_->record(ray.cell, sum_a2);
 }
@@ -194,7 +194,7 @@ void PortalAdaptiveEmission::end_pass() {
 }
 
 std::vector<std::string> PortalAdaptiveEmission::warnings() const {
-    if (portal_.portals().empty())
+    if (portal_.portals()->empty())
         return {
             "emission 'portal+adaptive': the scene has no portal faces; learning over the "
             "whole scene ('adaptive') instead"};

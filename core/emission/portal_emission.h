@@ -31,9 +31,9 @@ class PortalEmission : public EmissionStrategy {
     }
     double density(const EmittedRay& ray) const override;
     std::vector<std::string> warnings() const override { return warnings_; }
+    const Portals* portals() const override { return &portals_; }
 
     // The pieces of the sky sampling, for tests of equations (2)-(3).
-    const Portals& portals() const { return portals_; }
     const Distribution1D& sky_cells() const { return sky_cells_; }
     double sky_cell_bound(int cell) const { return cell_bound_[cell]; }
     bool sky_cell_is_cut(int cell) const { return cell_cut_[cell]; }

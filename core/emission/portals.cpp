@@ -271,4 +271,13 @@ int Portals::crossings(Vec3 ray_origin, Vec3 direction, std::vector<PortalCrossi
     return ctx.count;
 }
 
+bool Portals::crosses(Vec3 origin, Vec3 direction, double distance) const {
+    if (triangles_.empty()) return false;
+    RTCIntersectContext ctx;  // the counting filter is for intersections, not occlusion
+    rtcInitIntersectContext(&ctx);
+    RTCRay ray = embree_ray(origin - origin_, direction, 0.0, distance).ray;
+    rtcOccluded1(rtc_scene_.get(), &ctx, &ray);
+    return ray.tfar < 0;
+}
+
 }  // namespace fenestra

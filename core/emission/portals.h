@@ -55,6 +55,8 @@ class Portals {
     // N(x, v): how many portal triangles the line through `origin` along `direction` crosses;
     // the first kMaxCrossings of them, lowest triangle first, go to `where` when given.
     int crossings(Vec3 origin, Vec3 direction, std::vector<PortalCrossing>* where = nullptr) const;
+    // Whether the segment from `origin` along unit `direction` up to `distance` crosses one.
+    bool crosses(Vec3 origin, Vec3 direction, double distance) const;
 
   private:
     void add_opening_hulls(const Scene& scene, const std::vector<uint32_t>& opening_triangles);

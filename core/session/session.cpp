@@ -50,7 +50,7 @@ Session::Session(const SceneDesc& scene, std::optional<Camera> camera,
       guide_(options_.guiding ? std::optional<BounceGuide>(std::in_place, scene_.lo(), scene_.hi(),
                                                            BounceGuide::Settings{})
                               : std::nullopt),
-      tracer_(scene_, receivers_, guide_ ? &*guide_ : nullptr),
+      tracer_(scene_, receivers_, guide_ ? &*guide_ : nullptr, strategy_->portals()),
       direct_light_(sources_, receivers_, options_.sky_samples),
       arena_(arena_threads(options_.threads)),
       feedback_weights_(receivers_.pixel_count(), receivers_.sensors.size()) {

@@ -14,6 +14,11 @@ namespace {
 // A path this long has carried nothing measurable for hundreds of bounces; it only guards
 // against a scene of perfect reflectors.
 constexpr int kMaxVertices = 1024;
+// Russian roulette against what the ray was emitted with: a path carries on in full until its
+// flux falls below this share of that, and survivors keep the share. Roulette with probability
+// max(ρ) at every bounce made the few rays that survive a sunlit ground (ρ 0.2) carry 5 times
+// its light into the windows; on the house that doubled the region's error.
+constexpr double kRouletteFloor = 0.1;
 
 Vec3 reflect(Vec3 d, Vec3 n) {
     return d - n * (2 * dot(d, n));
@@ -21,8 +26,10 @@ Vec3 reflect(Vec3 d, Vec3 n) {
 
 }  // namespace
 
-LightTracer::LightTracer(const Scene& scene, const Receivers& receivers, const BounceGuide* guide)
+LightTracer::LightTracer(const Scene& scene, const Receivers& receivers, const BounceGuide* guide,
+                         const Portals* portals)
     : scene_(scene), receivers_(receivers), guide_(guide) {
+    if (portals && !portals->empty()) portal_bounce_.emplace(*portals);
     const Sensors& sensors = receivers_.sensors;
     std::map<std::tuple<double, double, double>, std::vector<std::pair<double, int>>> by_normal;
     for (std::size_t s = 0; s < sensors.size(); ++s) {
@@ -92,9 +99,14 @@ void LightTracer::trace(const EmittedRay& ray, Rng& rng, RayScratch& out) const 
     }
     double tnear = 0;
     bool first_diffuse = true;
+    // Daylight that has not crossed a portal yet is outside: its bounces aim at the portals.
+    bool outside = portal_bounce_ && ray.source != Source::Surface;
     for (int vertex = 0; vertex < kMaxVertices; ++vertex) {
         Hit hit = scene_.intersect(origin, dir, tnear, std::numeric_limits<double>::infinity());
         if (!hit.found) return;
+        // A pane that is a portal counts as crossed when it is reached.
+        if (outside && portal_bounce_->crosses(origin, dir, hit.t + scene_.epsilon()))
+            outside = false;
         const Material& m = scene_.material(hit.triangle);
         if (m.kind == Material::Kind::Glass) {
             // Specular: reflect or pass straight through, chosen in proportion, absorbing the rest.
@@ -116,7 +128,7 @@ void LightTracer::trace(const EmittedRay& ray, Rng& rng, RayScratch& out) const 
         if (first_diffuse && pixel >= 0) out.set_entry(pixel);
         first_diffuse = false;
         connect_to_sensors(x, side, reflected / kPi, out);
-        double survive = std::min(1.0, m.reflectance.max());
+        const double survive = std::min(1.0, reflected.max() / (kRouletteFloor * ray.flux.max()));
         if (rng.uniform() >= survive) return;
         flux = reflected / survive;
         if (guide_) {
@@ -129,6 +141,11 @@ void LightTracer::trace(const EmittedRay& ray, Rng& rng, RayScratch& out) const 
             if (cos_out <= 0) return;  // drawn into the surface: carries nothing
             flux *= cos_out / (kPi * g.pdf);
             dir = g.direction;
+        } else if (outside) {
+            const PortalBounce::Draw b = portal_bounce_->sample(x, side, rng);
+            if (b.weight == 0) return;  // drawn into the surface: carries nothing
+            flux *= b.weight;
+            dir = b.direction;
         } else {
             dir = Frame(side).to_world(sample_cosine_hemisphere(rng));
         }

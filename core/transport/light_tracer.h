@@ -1,6 +1,7 @@
 #pragma once
 // Forward (light) tracing: follows one emitted ray through the scene with random scattering
 // and Russian roulette, and connects every diffuse vertex to the camera and to every sensor.
+#include <optional>
 #include <vector>
 
 #include "emission/emitted_ray.h"
@@ -8,14 +9,18 @@
 #include "math/rng.h"
 #include "scene/scene.h"
 #include "transport/bounce_guide.h"
+#include "transport/portal_bounce.h"
 #include "transport/receivers.h"
 
 namespace fenestra {
 
 class LightTracer {
   public:
-    // With a guide, diffuse bounces draw their directions from it (else cosine-weighted).
-    LightTracer(const Scene& scene, const Receivers& receivers, const BounceGuide* guide = nullptr);
+    // With a guide, diffuse bounces draw their directions from it. Else, given portals, the
+    // bounces of daylight that has not yet crossed one are aimed at them in part (PortalBounce);
+    // the others are cosine-weighted.
+    LightTracer(const Scene& scene, const Receivers& receivers, const BounceGuide* guide = nullptr,
+                const Portals* portals = nullptr);
     void trace(const EmittedRay& ray, Rng& rng, RayScratch& out) const;
 
   private:
@@ -29,6 +34,7 @@ class LightTracer {
     const Scene& scene_;
     const Receivers& receivers_;
     const BounceGuide* guide_;
+    std::optional<PortalBounce> portal_bounce_;
     // Sensors that share a normal n, by increasing n·p. A point x is in front of those with
     // n·p < n·x only, a prefix of the list: most vertices (the floor, the ground outside)
     // face no sensor and skip the loop.

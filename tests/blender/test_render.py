@@ -187,8 +187,9 @@ def test_defensive_reaches_the_session(empty_file, sessions, emission, use_defen
     """The Emission panel's Defensive setting is what the final render's Session gets:
     unchecked, None (the strategy's own default) whatever the fraction says; checked, the
     fraction, 0 included. With portal emission a fraction of 1 (all rays uniform) shows in the
-    useful fraction, which portal's own default keeps far higher in this room (portal+adaptive
-    falls back to portal, not uniform)."""
+    useful fraction: about 0.05 (outdoor bounces still aimed at the window), where portal's own
+    default keeps it above 0.5 in this room (portal+adaptive falls back to portal, not
+    uniform)."""
     import bpy
     from fenestra.engine import session_options
     scene = scenes.build_blender(empty_file, passes=1, rays_per_pass=1 << 12)
@@ -206,7 +207,7 @@ def test_defensive_reaches_the_session(empty_file, sessions, emission, use_defen
         assert kwargs["defensive"] == pytest.approx(expected, abs=1e-7)
     if emission == "portal":
         useful = session.stats()["useful_fraction"]
-        assert (useful < 0.05) == (expected == 1.0), useful
+        assert (useful < 0.2) == (expected == 1.0), useful
 
 
 def test_guiding_reaches_the_session(empty_file, sessions):

@@ -360,7 +360,7 @@ std::string cell_name(const Sky& sky, int c) {
 TEST(PortalSampling, TriangleChoiceFollowsProjectedArea) {
     const std::vector<Rect> rects = mixed_portals(true);
     const World w = make_world(rects, Sky::uniform(1000), std::nullopt, 0.0);
-    const Portals& portals = w.emission->portals();
+    const Portals& portals = *w.emission->portals();
     ASSERT_EQ(portals.triangles().size(), 2 * rects.size());
     // The portal triangles are ours: each quad's two triangles have its normal and half its area.
     double total = 0;
@@ -701,7 +701,7 @@ TEST(PortalSampling, OriginsUniformOnWindow) {
         if (ray.flux.is_black()) continue;
         EXPECT_NEAR(length(ray.direction), 1.0, 1e-12);
         if (length(ray.origin - scene.center()) <= scene.radius()) ++not_inside_sphere;
-        if (w.emission->portals().crossings(ray.origin, ray.direction) < 1) ++core_misses;
+        if (w.emission->portals()->crossings(ray.origin, ray.direction) < 1) ++core_misses;
         double a, b;
         if (!window.plane_coords(ray.origin, ray.direction, &a, &b) || a < -1e-9 || a > 1 + 1e-9 ||
             b < -1e-9 || b > 1 + 1e-9) {
@@ -947,7 +947,7 @@ void check_weight_times_density(double offset, uint64_t seed) {
         if (rel > 1e-9) {
             ++bad;
             worst = std::max(worst, rel);
-            core_misses += crosses && em.portals().crossings(ray.origin, ray.direction) == 0;
+            core_misses += crosses && em.portals()->crossings(ray.origin, ray.direction) == 0;
         }
     }
     std::printf(
@@ -1015,9 +1015,9 @@ TEST(PortalSampling, OpeningHullHalvesAndCarriesTheFlux) {
     const World w = make_world(reveals, std::nullopt, sun, 0.0);
     const double sxz = (x1 - x0) * (z1 - z0), syz = (y1 - y0) * (z1 - z0),
                  sxy = (x1 - x0) * (y1 - y0);
-    EXPECT_EQ(w.emission->portals().triangles().size(), 12u)
+    EXPECT_EQ(w.emission->portals()->triangles().size(), 12u)
         << "the hull of a box has 12 triangles";
-    EXPECT_NEAR(w.emission->portals().total_area(), 2 * (sxz + syz + sxy), 1e-5);
+    EXPECT_NEAR(w.emission->portals()->total_area(), 2 * (sxz + syz + sxy), 1e-5);
     auto box_projected = [&](Vec3 v) {
         return sxz * std::abs(v.y) + syz * std::abs(v.x) + sxy * std::abs(v.z);
     };

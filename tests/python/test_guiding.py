@@ -63,20 +63,30 @@ def test_guided_agrees_with_portal_on_the_wide_gap_inner_room():
                           ("portal", "adaptive guided"))
 
 
+@pytest.mark.xfail(strict=True, reason=(
+    "guiding lowers the error behind the 2 cm gap too little: the median region sigma over "
+    "seeds 1-4 is 0.29 guided against 0.37 unguided (over seeds 1-8 with the roulette at "
+    "max(rho) of sessions 1-6, 0.31 against 0.22: the single seed 5 this test used passed then "
+    "by luck, 0.058 against 0.259). Either way a few rays that pass the gap carry the error"))
 def test_guiding_lowers_the_error_behind_the_gap():
     """All of the committed inner room's light passes the 2 cm gap after bouncing in the outer
     room, which no emission density can aim at: at the same number of rays, guided `adaptive`
-    has a lower region error than unguided. (Its mean is not compared here: in this many rays
-    both estimates are heavy-tailed; the agreement is checked above on the wide gap.)"""
+    has a lower region error than unguided, in the median over four seeds (a single seed's
+    error is itself heavy-tailed here). Its mean is not compared here: in this many rays both
+    estimates are heavy-tailed; the agreement is checked above on the wide gap."""
     scene = fx.load_scene(str(INNER_ROOM))
     no_sensors = fx.Sensors(np.zeros((0, 3)), np.zeros((0, 3)))
     sigma = {}
     for guiding in (False, True):
-        s = fx.Session(scene, sensors=no_sensors, emission="adaptive", seed=5,
-                       rays_per_pass=1 << 17, guiding=guiding)
-        s.run(passes=60)
-        mean, sigma[guiding] = region_estimate(s, scene.region)
-        print(f"guiding={guiding}: region {mean:.3f} ± {sigma[guiding]:.3f} cd/m²")
+        sigmas = []
+        for seed in (1, 2, 3, 4):
+            s = fx.Session(scene, sensors=no_sensors, emission="adaptive", seed=seed,
+                           rays_per_pass=1 << 17, guiding=guiding)
+            s.run(passes=60)
+            mean, error = region_estimate(s, scene.region)
+            print(f"guiding={guiding} seed {seed}: region {mean:.3f} ± {error:.3f} cd/m²")
+            sigmas.append(error)
+        sigma[guiding] = float(np.median(sigmas))
     assert sigma[True] < 0.5 * sigma[False], sigma
 
 

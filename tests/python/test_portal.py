@@ -369,20 +369,13 @@ def test_region_error_estimate_matches_spread_over_passes(name):
 # 2. inner_room (window + doorway tagged), black exterior
 
 
-ADAPTIVE_INNER_SENSORS_UNRESOLVED = pytest.mark.xfail(strict=True, reason=(
-    "adaptive, issue 4: it agrees (|z| < 1.3 at every sensor and the region), but its inner "
-    "sensors are heavy-tailed here: 25 M rays bring them to 3.6-8.6%, one rare ray of its "
-    "uniform share at a time, just above the 8% the comparison needs"))
-
-
-@pytest.mark.parametrize("a, b", [
-    ("portal0", "portal01"),
-    pytest.param("portal0", "adaptive", marks=ADAPTIVE_INNER_SENSORS_UNRESOLVED),
-    pytest.param("portal01", "adaptive", marks=ADAPTIVE_INNER_SENSORS_UNRESOLVED)])
+@pytest.mark.parametrize("a, b", [("portal0", "portal01"), ("portal0", "adaptive"),
+                                  ("portal01", "adaptive")])
 def test_inner_room_black_exterior_estimators_agree_pairwise(a, b):
     """Portal alpha = 0, portal alpha = 0.1 and adaptive agree on the region mean and all 8
-    sensors. 12.6 M portal rays: region error 12-13%, inner sensors 5-8%; 25 M adaptive
-    rays."""
+    sensors. 12.6 M portal rays: region error ~8%, inner sensors 2.5-4.4%; 25 M adaptive rays:
+    region 4.5%, inner sensors 1.7-2.6% (session 7, with the roulette against the emitted
+    flux; before it adaptive's inner sensors reached only 3.6-8.6%)."""
     ra, rb = run(f"ir_black {a}"), run(f"ir_black {b}")
     for r in (ra, rb):
         assert_resolved(r, 0.45, 0.08)
@@ -591,14 +584,12 @@ def test_no_portal_faces_warns_and_renders_uniform_bit_for_bit(tags, alpha):
 # 5. committed inner_room (ground 0.2): portal alpha = 0.1 against adaptive
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "adaptive, issue 4: the inner room is not resolved in CI time. 25 M rays bring five inner "
-    "sensors to 4-9%, but the far one (9.2, 1.2) stays at ~20%: a few rays of its uniform share "
-    "find the sky -> doorway -> slot paths the learned part has not (heavy-tailed, not biased)"))
 def test_committed_inner_room_portal_alpha01_agrees_with_adaptive():
     """Both are unbiased for any marking: they agree on the region mean and all 8 sensors, and
     adaptive agrees with uniform at the outer sensors. Both runs must resolve the inner room
-    (region < 45%, inner sensors < 8%) for the comparison to mean anything."""
+    (region < 45%, inner sensors < 8%) for the comparison to mean anything: in session 7 the
+    inner sensors read 2.6-3.7% (portal) and 1.7-3.2% (adaptive); before the roulette against
+    the emitted flux adaptive's far sensor stayed at ~20%."""
     p, a, u = run("ir portal01"), run("ir adaptive"), run("ir uniform")
     assert_agree(a, u, OUTER, region=False)
     for r in (p, a):
