@@ -223,4 +223,24 @@ void Scene::transmittance_to_sky(Vec3 o, const Vec3* dirs, int n, double* out) c
     for (int k = 0; k < n; ++k) out[k] = ray.tfar[k] < 0 ? 0.0 : 1.0;
 }
 
+void Scene::intersect(const Vec3* origins, const Vec3* dirs, int n, Hit* hits) const {
+    if (n == 0) return;
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    alignas(64) int valid[kPacket];
+    alignas(64) RTCRayHit16 rh;
+    for (int k = 0; k < kPacket; ++k) {
+        valid[k] = k < n ? -1 : 0;
+        if (k >= n) continue;
+        if (ray_log_) record(origins[k], dirs[k], 0.0, kInfinity, false);
+        set_lane(rh.ray, k, origins[k], dirs[k], 0.0f);
+        rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+    }
+    rtcIntersect16(valid, rtc_scene_.get(), &ctx, &rh);
+    for (int k = 0; k < n; ++k)
+        hits[k] = rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID
+                      ? Hit{}
+                      : hit_at(origins[k], dirs[k], rh.ray.tfar[k], rh.hit.primID[k]);
+}
+
 }  // namespace fenestra

@@ -48,6 +48,9 @@ class Scene {
     void trace_through_glass(Vec3 origin, const Vec3* directions, int n, ThroughGlass* walks) const;
     // transmittance(origin, directions[k], infinity) for n <= kPacket directions.
     void transmittance_to_sky(Vec3 origin, const Vec3* directions, int n, double* out) const;
+    // intersect(origins[k], directions[k], 0, infinity) for n <= kPacket rays: the first
+    // segments of a batch of forward rays, whose origins differ.
+    void intersect(const Vec3* origins, const Vec3* directions, int n, Hit* hits) const;
 
     const Material& material(uint32_t triangle) const {
         return materials_[material_ids_[triangle]];

@@ -140,6 +140,7 @@ bool Session::run_pass(const std::function<bool()>& stop) {
                         guide_ ? &chunk_guide_records_[c] : nullptr;
                     std::vector<RayFeedback>& feedback = chunk_feedback_[c];
                     std::vector<EmittedRay> batch(strategy_->batch_size());
+                    std::vector<Hit> first_hits(batch.size());
                     Rng rng(pass_seed, static_cast<uint64_t>(c));
                     const uint64_t end = n * (c + 1) / chunks;
                     uint64_t next_check = 0;
@@ -153,9 +154,10 @@ bool Session::run_pass(const std::function<bool()>& stop) {
                         }
                         const int m = static_cast<int>(std::min<uint64_t>(batch.size(), end - i));
                         strategy_->sample_batch(rng, batch.data(), m);
+                        tracer_.first_hits(batch.data(), m, first_hits.data());
                         for (int k = 0; k < m; ++k) {
                             const EmittedRay& ray = batch[k];
-                            tracer_.trace(ray, rng, scratch);
+                            tracer_.trace(ray, rng, scratch, &first_hits[k]);
                             const double sum_sq =
                                 scratch.fold_into(tally, feedback_weights_, records);
                             const double g_over_p = ray.flux_luminance();

@@ -85,7 +85,33 @@ void LightTracer::connect_to_sensors(Vec3 x, Vec3 side, Rgb factor, RayScratch& 
     }
 }
 
-void LightTracer::trace(const EmittedRay& ray, Rng& rng, RayScratch& out) const {
+void LightTracer::first_hits(const EmittedRay* rays, int n, Hit* hits) const {
+    // Rejected proposals carry nothing and are not traced: the packets hold the others.
+    Vec3 origins[Scene::kPacket], directions[Scene::kPacket];
+    int lanes[Scene::kPacket];
+    Hit found[Scene::kPacket];
+    int m = 0;
+    auto flush = [&] {
+        if (m == 1)  // a strategy that draws one ray at a time: no packet to gain from
+            found[0] = scene_.intersect(origins[0], directions[0], 0,
+                                        std::numeric_limits<double>::infinity());
+        else
+            scene_.intersect(origins, directions, m, found);
+        for (int k = 0; k < m; ++k) hits[lanes[k]] = found[k];
+        m = 0;
+    };
+    for (int i = 0; i < n; ++i) {
+        if (rays[i].flux.is_black()) continue;
+        origins[m] = rays[i].origin;
+        directions[m] = rays[i].direction;
+        lanes[m++] = i;
+        if (m == Scene::kPacket) flush();
+    }
+    flush();
+}
+
+void LightTracer::trace(const EmittedRay& ray, Rng& rng, RayScratch& out,
+                        const Hit* first_hit) const {
     if (ray.flux.is_black()) return;  // a rejected proposal: counted, carries nothing
     Rgb flux = ray.flux;
     Vec3 origin = ray.origin, dir = ray.direction;
@@ -102,7 +128,10 @@ void LightTracer::trace(const EmittedRay& ray, Rng& rng, RayScratch& out) const 
     // Daylight that has not crossed a portal yet is outside: its bounces aim at the portals.
     bool outside = portal_bounce_ && ray.source != Source::Surface;
     for (int vertex = 0; vertex < kMaxVertices; ++vertex) {
-        Hit hit = scene_.intersect(origin, dir, tnear, std::numeric_limits<double>::infinity());
+        const Hit hit =
+            vertex == 0 && first_hit
+                ? *first_hit
+                : scene_.intersect(origin, dir, tnear, std::numeric_limits<double>::infinity());
         if (!hit.found) return;
         // A pane that is a portal counts as crossed when it is reached.
         if (outside && portal_bounce_->crosses(origin, dir, hit.t + scene_.epsilon()))

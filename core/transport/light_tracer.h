@@ -21,7 +21,12 @@ class LightTracer {
     // the others are cosine-weighted.
     LightTracer(const Scene& scene, const Receivers& receivers, const BounceGuide* guide = nullptr,
                 const Portals* portals = nullptr);
-    void trace(const EmittedRay& ray, Rng& rng, RayScratch& out) const;
+    // The first hits of n emitted rays, traced as Embree packets (a batch's rays share a
+    // source, so a sun batch is parallel): what trace() takes as `first_hit`.
+    void first_hits(const EmittedRay* rays, int n, Hit* hits) const;
+    // `first_hit`, when given, is where the ray's first segment ends (first_hits).
+    void trace(const EmittedRay& ray, Rng& rng, RayScratch& out,
+               const Hit* first_hit = nullptr) const;
 
   private:
     // Light leaving point x (on the side of unit normal `side`) toward each receiver, with

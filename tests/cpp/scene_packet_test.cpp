@@ -1,5 +1,6 @@
-// Packets of rays from one point (camera, sensor) against the same rays traced one at a time:
-// the same surfaces, distances and glass transmittances, lane by lane.
+// Packets of rays from one point (camera, sensor), and of rays from their own origins (a batch
+// of emitted rays), against the same rays traced one at a time: the same surfaces, distances
+// and glass transmittances, lane by lane.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,6 +8,7 @@
 
 #include "math/rng.h"
 #include "scene/scene.h"
+#include "transport/light_tracer.h"
 
 namespace fenestra {
 namespace {
@@ -86,6 +88,64 @@ TEST(ScenePacket, TransmittanceToSkyMatchesOneRayAtATime) {
         EXPECT_GT(clear, 100);
         EXPECT_GT(blocked, 100);
     }
+}
+
+TEST(ScenePacket, FirstHitsFromTheirOwnOriginsMatchOneRayAtATime) {
+    Scene scene(panes(true));
+    Rng rng(5, 2);
+    int hits = 0, misses = 0;
+    for (int n : {Scene::kPacket, 7, 2}) {
+        for (uint64_t seed = 0; seed < 200; ++seed) {
+            const std::vector<Vec3> dirs = directions(n, seed);
+            std::vector<Vec3> origins;
+            for (int k = 0; k < n; ++k)
+                origins.push_back(
+                    {6 * rng.uniform() - 3, 6 * rng.uniform() - 3, 3 * rng.uniform()});
+            Hit packet[Scene::kPacket];
+            scene.intersect(origins.data(), dirs.data(), n, packet);
+            for (int k = 0; k < n; ++k) {
+                const Hit one = scene.intersect(origins[k], dirs[k], 0, kInf);
+                ASSERT_EQ(packet[k].found, one.found) << "lane " << k;
+                if (!one.found) {
+                    ++misses;
+                    continue;
+                }
+                ++hits;
+                EXPECT_EQ(packet[k].triangle, one.triangle);
+                EXPECT_NEAR(packet[k].t, one.t, 1e-5 * one.t);
+                EXPECT_NEAR(length(packet[k].point - one.point), 0, 1e-5);
+            }
+        }
+    }
+    EXPECT_GT(hits, 1000);
+    EXPECT_GT(misses, 1000);
+}
+
+TEST(ScenePacket, TracerFirstHitsSkipRejectedRaysAndKeepTheOrder) {
+    Scene scene(panes(true));
+    const Receivers receivers;
+    const LightTracer tracer(scene, receivers);
+    Rng rng(9, 3);
+    const int n = 6 * Scene::kPacket + 5;
+    const std::vector<Vec3> dirs = directions(n, 42);
+    std::vector<EmittedRay> rays(n);
+    for (int i = 0; i < n; ++i) {
+        rays[i].origin = {6 * rng.uniform() - 3, 6 * rng.uniform() - 3, 3 * rng.uniform()};
+        rays[i].direction = dirs[i];
+        rays[i].flux = i % 3 == 1 ? Rgb(0.0) : Rgb(1.0);  // every third a rejected proposal
+    }
+    std::vector<Hit> hits(n);
+    tracer.first_hits(rays.data(), n, hits.data());
+    int compared = 0;
+    for (int i = 0; i < n; ++i) {
+        if (i % 3 == 1) continue;
+        const Hit one = scene.intersect(rays[i].origin, rays[i].direction, 0, kInf);
+        ASSERT_EQ(hits[i].found, one.found) << "ray " << i;
+        if (!one.found) continue;
+        EXPECT_EQ(hits[i].triangle, one.triangle) << "ray " << i;
+        ++compared;
+    }
+    EXPECT_GT(compared, 10) << "too few hits to compare";
 }
 
 }  // namespace
