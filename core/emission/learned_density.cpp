@@ -6,8 +6,9 @@
 namespace fenestra {
 namespace {
 
-// Bytes a leaf costs: tree node and leaf, learned sums and value, sampling table and bin index.
-constexpr std::size_t kLeafBytes = 24 + 16 + 32 + 4;
+// Bytes a leaf costs: its tree leaf, 4/3 nodes and node index (32 + 32 + 4), learned sums and
+// value (24), sampling table (24) and bin index (4).
+constexpr std::size_t kLeafBytes = 68 + 24 + 24 + 4;
 
 }  // namespace
 
@@ -57,12 +58,13 @@ void LearnedDensity::update() {
             if (leaf.depth >= settings_.max_depth || b.count[l] < settings_.min_samples_to_split ||
                 leaf.size * leaf.size * b.value[l] <= settings_.split_fraction * bin_mass)
                 continue;
-            b.tree.split(l);
-            // The four children start from the parent's sums, shared out.
-            for (std::vector<double>* v : {&b.q_sum, &b.count}) {
-                (*v)[l] /= 4;
-                v->insert(v->end(), 3, (*v)[l]);
-            }
+            // The children start empty, each shrunk toward the parent's mean until its own
+            // samples outweigh it; the parent's node keeps the samples for its own mean and
+            // its bin's. (The parent's sums shared out instead would hold children the light
+            // misses at its mean for good: Q pools over every pass.)
+            b.tree.split(l, b.q_sum[l], b.count[l]);
+            b.q_sum[l] = b.count[l] = 0;
+            for (std::vector<double>* v : {&b.q_sum, &b.count}) v->insert(v->end(), 3, 0.0);
             leaves += 3;
         }
     }
@@ -71,11 +73,14 @@ void LearnedDensity::update() {
 
 void LearnedDensity::rebuild() {
     double all_q = 0, all_count = 0;
-    for (const Bin& b : bins_)
+    for (const Bin& b : bins_) {
+        all_q += b.tree.held_sum();
+        all_count += b.tree.held_count();
         for (std::size_t l = 0; l < b.count.size(); ++l) {
             all_q += b.q_sum[l];
             all_count += b.count[l];
         }
+    }
     const double k = settings_.prior_samples;
     const double mean_q = all_count > 0 ? all_q / all_count : 0.0;
     std::vector<double> masses;
@@ -88,7 +93,7 @@ void LearnedDensity::rebuild() {
         b.value = b.tree.shrunk_means(b.q_sum, b.count, k, mean_q);
         for (double& v : b.value) v = std::sqrt(v);
         std::vector<double> w(n);
-        double bin_q = 0, bin_count = 0;
+        double bin_q = b.tree.held_sum(), bin_count = b.tree.held_count();
         for (int l = 0; l < n; ++l) {
             w[l] = b.tree.leaf(l).size * b.tree.leaf(l).size * b.value[l];
             bin_q += b.q_sum[l];

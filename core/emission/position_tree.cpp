@@ -28,12 +28,14 @@ int PositionTree::find(double x, double y) const {
     return nodes_[node].leaf;
 }
 
-void PositionTree::split(int i) {
+void PositionTree::split(int i, double held_sum, double held_count) {
     const Leaf parent = leaves_[i];
     const int node = leaf_node_[i];
     const int first = static_cast<int>(nodes_.size());
     nodes_[node].child = first;
     nodes_[node].leaf = -1;
+    nodes_[node].held_sum = held_sum;
+    nodes_[node].held_count = held_count;
     const double half = parent.size / 2;
     for (int k = 0; k < 4; ++k) {
         const int right = k & 1, up = k >> 1;
@@ -50,6 +52,18 @@ void PositionTree::split(int i) {
     }
 }
 
+double PositionTree::held_sum() const {
+    double sum = 0;
+    for (const Node& node : nodes_) sum += node.held_sum;
+    return sum;
+}
+
+double PositionTree::held_count() const {
+    double count = 0;
+    for (const Node& node : nodes_) count += node.held_count;
+    return count;
+}
+
 std::vector<double> PositionTree::shrunk_means(const std::vector<double>& sums,
                                                const std::vector<double>& counts, double k,
                                                double prior) const {
@@ -63,6 +77,8 @@ std::vector<double> PositionTree::shrunk_means(const std::vector<double>& sums,
             s[i] = sums[node.leaf];
             c[i] = counts[node.leaf];
         } else {
+            s[i] = node.held_sum;
+            c[i] = node.held_count;
             for (int j = 0; j < 4; ++j) {
                 s[i] += s[node.child + j];
                 c[i] += c[node.child + j];

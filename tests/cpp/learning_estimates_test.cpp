@@ -1,7 +1,11 @@
-// The estimates learning rests on: shrunk leaf means (PositionTree::shrunk_means) and the
-// relative feedback weights (FeedbackWeights::relative), against hand-computed values.
+// The estimates learning rests on: shrunk leaf means (PositionTree::shrunk_means), what a
+// split does to them, and the relative feedback weights (FeedbackWeights::relative), against
+// hand-computed values.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
+#include "emission/learned_density.h"
 #include "emission/position_tree.h"
 #include "film/feedback_weights.h"
 
@@ -33,6 +37,46 @@ TEST(ShrunkMeans, SparseLeavesLeanOnTheirParentAndAnEmptyOneTakesIt) {
     EXPECT_DOUBLE_EQ(m[5], (0 + k * node) / (4 + k));
     EXPECT_DOUBLE_EQ(m[1], (0 + k * root) / (4 + k));  // a leaf straight under the root
     EXPECT_GT(m[1], 0.0);                              // zeros so far, but not written off
+}
+
+TEST(ShrunkMeans, ASplitLeafsSamplesStayWithItsNodeAndItsChildrenStartFromItsMean) {
+    PositionTree tree(1);
+    tree.split(0, 8, 12);  // leaf 0 held 12 samples summing to 8; leaves 0, 4, 5, 6 are new
+    const std::vector<double> sums = {2, 0, 0, 0, 0, 0, 0}, counts = {2, 4, 4, 4, 0, 0, 0};
+    const double k = 4, prior = 1;
+    const std::vector<double> m = tree.shrunk_means(sums, counts, k, prior);
+    const double root = (8 + 2 + k * prior) / (12 + 2 + 12 + k);
+    const double node = (8 + 2 + k * root) / (12 + 2 + k);
+    EXPECT_DOUBLE_EQ(m[0], (2 + k * node) / (2 + k));
+    EXPECT_DOUBLE_EQ(m[4], node);  // a new, empty child: the parent's mean
+    EXPECT_DOUBLE_EQ(m[1], (0 + k * root) / (4 + k));
+    EXPECT_DOUBLE_EQ(tree.held_sum(), 8);
+    EXPECT_DOUBLE_EQ(tree.held_count(), 12);
+}
+
+TEST(LearnedDensity, ASplitKeepsItsBinsShare) {
+    // Two bins of equal weight and equal mean Q: bin 0's all in one of its 16 leaves, bin 1's
+    // spread evenly. Leaves split, and the bins' shares stay equal.
+    LearnedDensity::Settings settings;
+    settings.prior_samples = 0;
+    LearnedDensity density({1.0, 1.0}, settings);
+    for (int bin = 0; bin < 2; ++bin)
+        for (int i = 0; i < 4; ++i)
+            for (int j = 0; j < 4; ++j) {
+                const uint32_t leaf = density.leaf(bin, -0.75 + 0.5 * i, -0.75 + 0.5 * j);
+                const double q = bin == 1 ? 1.0 : (i == 0 && j == 0 ? 16.0 : 0.0);
+                for (int r = 0; r < 1000; ++r) density.record(leaf, q);
+            }
+    density.update();  // learns the values that decide the splits
+    const std::size_t leaves = density.leaf_count();
+    density.update();
+    ASSERT_GT(density.leaf_count(), leaves);
+    ASSERT_TRUE(density.learned());  // the samples the split leaves held still count
+    Rng rng(1, 2);
+    const int n = 200000;
+    int in_bin0 = 0;
+    for (int k = 0; k < n; ++k) in_bin0 += density.sample(rng).bin == 0;
+    EXPECT_NEAR(static_cast<double>(in_bin0) / n, 0.5, 4 * std::sqrt(0.25 / n));
 }
 
 TEST(FeedbackWeights, StartAtZeroSoNothingIsLearnedBeforeAnEstimate) {
