@@ -15,7 +15,8 @@ namespace {
 // against a scene of perfect reflectors.
 constexpr int kMaxVertices = 1024;
 // Russian roulette against what the ray was emitted with: a path carries on in full until its
-// flux falls below this share of that, and survivors keep the share. Roulette with probability
+// flux falls below this share of that, and survivors keep the share (times the weight of the
+// bounce that follows, at most 2 for an aimed or guided one). Roulette with probability
 // max(ρ) at every bounce made the few rays that survive a sunlit ground (ρ 0.2) carry 5 times
 // its light into the windows; on the house that doubled the region's error.
 constexpr double kRouletteFloor = 0.1;

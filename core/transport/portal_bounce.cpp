@@ -50,11 +50,15 @@ double PortalBounce::portal_pdf(Vec3 x, Vec3 side, Vec3 direction, double total)
     return pdf;
 }
 
-double PortalBounce::pdf(Vec3 x, Vec3 side, Vec3 direction) const {
+double PortalBounce::mixture_pdf(Vec3 x, Vec3 side, Vec3 direction, double total) const {
     const double cosine = std::max(0.0, dot(direction, side)) / kPi;
-    const double total = total_weight(x, side);
-    if (total == 0) return cosine;
     return (1 - kPortalShare) * cosine + kPortalShare * portal_pdf(x, side, direction, total);
+}
+
+double PortalBounce::pdf(Vec3 x, Vec3 side, Vec3 direction) const {
+    const double total = total_weight(x, side);
+    if (total == 0) return std::max(0.0, dot(direction, side)) / kPi;
+    return mixture_pdf(x, side, direction, total);
 }
 
 PortalBounce::Draw PortalBounce::sample(Vec3 x, Vec3 side, Rng& rng) const {
@@ -78,9 +82,7 @@ PortalBounce::Draw PortalBounce::sample(Vec3 x, Vec3 side, Rng& rng) const {
     }
     const double cosine = dot(direction, side) / kPi;
     if (cosine <= 0) return {direction, 0.0};
-    const double mixture =
-        (1 - kPortalShare) * cosine + kPortalShare * portal_pdf(x, side, direction, total);
-    return {direction, cosine / mixture};
+    return {direction, cosine / mixture_pdf(x, side, direction, total)};
 }
 
 }  // namespace fenestra

@@ -41,6 +41,8 @@ class PortalBounce {
     double choice_weight(const PortalTriangle& t, Vec3 x, Vec3 side) const;
     double total_weight(Vec3 x, Vec3 side) const;
     double portal_pdf(Vec3 x, Vec3 side, Vec3 direction, double total) const;
+    // The mixture's density, given total_weight(x, side) > 0.
+    double mixture_pdf(Vec3 x, Vec3 side, Vec3 direction, double total) const;
 
     const Portals& portals_;
 };

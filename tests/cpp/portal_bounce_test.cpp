@@ -9,7 +9,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <functional>
 #include <vector>
 
 #include "emission/portals.h"
@@ -108,6 +107,38 @@ TEST_F(PortalBounceTest, WeightsReproduceTheCosineIntegrals) {
     EXPECT_GT(both.mean(), 0.05);  // the overlap is sampled: the density sums over windows
     // Half the draws aim at a window, and the cosine half finds one ~60% of the time.
     EXPECT_GT(aimed, 0.75 * n);
+}
+
+// A vertical window that straddles the surface's plane (part of it behind the surface, where
+// aimed draws carry nothing) and a window wholly below it (choice weight 0): the weighted
+// estimate of the straddling window's form factor agrees with plain cosine sampling's.
+TEST(PortalBounce, AWindowStraddlingTheSurfaceAgreesWithCosineSampling) {
+    SceneDesc desc;
+    const auto tag = static_cast<int64_t>(PortalTag::Window);
+    desc.add_mesh("straddling", {1, -1, -0.5, 1, 1, -0.5, 1, 1, 1.5, 1, -1, 1.5},
+                  {0, 1, 2, 0, 2, 3}, Material::glass(1.52, 1.0), {tag, tag});
+    desc.add_mesh("below", {-1, -1, -1, 1, -1, -1, 1, 1, -1, -1, 1, -1}, {0, 1, 2, 0, 2, 3},
+                  Material::glass(1.52, 1.0), {tag, tag});
+    const Scene scene(desc);
+    const Portals portals(scene);
+    const PortalBounce bounce(portals);
+    auto through = [](Vec3 d) {
+        if (d.x <= 0 || d.z <= 0) return false;
+        const double y = d.y / d.x, z = d.z / d.x;
+        return y >= -1 && y <= 1 && z <= 1.5;
+    };
+    Rng rng(13, 4);
+    Mean aimed, cosine, all;
+    const Frame frame(kUp);
+    for (int i = 0; i < 400000; ++i) {
+        const PortalBounce::Draw d = bounce.sample(kPoint, kUp, rng);
+        all.add(d.weight);
+        aimed.add(through(d.direction) ? d.weight : 0);
+        cosine.add(through(frame.to_world(sample_cosine_hemisphere(rng))) ? 1 : 0);
+    }
+    EXPECT_NEAR(all.mean(), 1.0, 4 * all.error());
+    EXPECT_NEAR(aimed.mean(), cosine.mean(), 4 * std::hypot(aimed.error(), cosine.error()));
+    EXPECT_GT(aimed.mean(), 0.1);  // the window is large in view: a check with power
 }
 
 TEST_F(PortalBounceTest, DensityIsNormalised) {

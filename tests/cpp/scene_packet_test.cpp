@@ -146,6 +146,14 @@ TEST(ScenePacket, TracerFirstHitsSkipRejectedRaysAndKeepTheOrder) {
         ++compared;
     }
     EXPECT_GT(compared, 10) << "too few hits to compare";
+    // A batch of one live ray is traced on its own.
+    Hit single;
+    tracer.first_hits(rays.data(), 1, &single);
+    const Hit one = scene.intersect(rays[0].origin, rays[0].direction, 0, kInf);
+    ASSERT_EQ(single.found, one.found);
+    if (one.found) {
+        EXPECT_EQ(single.triangle, one.triangle);
+    }
 }
 
 }  // namespace

@@ -53,6 +53,10 @@ PASSES = {
 }
 SEEDS = {"uniform": 1001, "adaptive": 2002, "portal+adaptive": 3003}
 MIN_REBUILDS = 10  # the density is rebuilt after every pass
+# The snow's was 5x too until the roulette against the emitted flux: that carries `uniform`'s
+# rays over the snow (rho 0.85) some 15 bounces in full, so more of them reach a receiver late
+# (0.46% -> 0.66% of rays), and the learned ratio went 6.1x -> 4.8x.
+LEARNED_USEFUL_RATIO = {"house": 5, "house_snow": 4, "house_tagged": 5}
 
 
 class Render:
@@ -123,11 +127,8 @@ def assert_agrees(ref, run):
 def assert_learned_and_rebuilt(run, uniform):
     """The run rebuilt its density after each of at least MIN_REBUILDS passes, refined it
     (more cells than at the start), within its memory bound, and the learned density is in use:
-    emitted rays reach the camera or a sensor at least 4x as often as with `uniform` (else the
-    agreement would be `uniform` against itself). It was 5x until the roulette against the
-    emitted flux: that carries `uniform`'s rays over the snow (rho 0.85) some 15 bounces in
-    full, so more of them reach a receiver late (0.46% -> 0.66% of rays), and the snow house's
-    ratio went 6.1x -> 4.8x (the house's stays above 5x)."""
+    emitted rays reach the camera or a sensor at least LEARNED_USEFUL_RATIO times as often as
+    with `uniform` (else the agreement would be `uniform` against itself)."""
     st, before, state = run.stats, run.state_before, run.stats["emission_state"]
     assert st["emission"] == run.emission
     assert st["passes"] == run.passes >= MIN_REBUILDS
@@ -136,7 +137,8 @@ def assert_learned_and_rebuilt(run, uniform):
     assert 0 < state["cells_with_data"] <= state["cells"]
     assert 0 < state["memory_bytes"] <= state["memory_bound_bytes"]
     learned = np.mean(st["useful_fraction_per_pass"][-10:])
-    assert learned >= 4 * uniform.stats["useful_fraction"], (learned, uniform.stats)
+    ratio = LEARNED_USEFUL_RATIO[run.stem]
+    assert learned >= ratio * uniform.stats["useful_fraction"], (learned, uniform.stats)
 
 
 @pytest.fixture(scope="module")

@@ -63,7 +63,7 @@ def test_guided_agrees_with_portal_on_the_wide_gap_inner_room():
                           ("portal", "adaptive guided"))
 
 
-@pytest.mark.xfail(strict=True, reason=(
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
     "guiding lowers the error behind the 2 cm gap too little: the median region sigma over "
     "seeds 1-4 is 0.29 guided against 0.37 unguided (over seeds 1-8 with the roulette at "
     "max(rho) of sessions 1-6, 0.31 against 0.22: the single seed 5 this test used passed then "
