@@ -225,6 +225,10 @@ void Scene::transmittance_to_sky(Vec3 o, const Vec3* dirs, int n, double* out) c
 
 void Scene::intersect(const Vec3* origins, const Vec3* dirs, int n, Hit* hits) const {
     if (n == 0) return;
+    if (n == 1) {  // a strategy that draws one ray at a time: no packet to gain from
+        hits[0] = intersect(origins[0], dirs[0], 0.0, kInfinity);
+        return;
+    }
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     alignas(64) int valid[kPacket];

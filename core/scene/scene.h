@@ -49,7 +49,8 @@ class Scene {
     // transmittance(origin, directions[k], infinity) for n <= kPacket directions.
     void transmittance_to_sky(Vec3 origin, const Vec3* directions, int n, double* out) const;
     // intersect(origins[k], directions[k], 0, infinity) for n <= kPacket rays: the first
-    // segments of a batch of forward rays, whose origins differ.
+    // segments of a batch of forward rays, whose origins differ (one ray alone is traced
+    // alone).
     void intersect(const Vec3* origins, const Vec3* directions, int n, Hit* hits) const;
 
     const Material& material(uint32_t triangle) const {

@@ -93,11 +93,7 @@ void LightTracer::first_hits(const EmittedRay* rays, int n, Hit* hits) const {
     Hit found[Scene::kPacket];
     int m = 0;
     auto flush = [&] {
-        if (m == 1)  // a strategy that draws one ray at a time: no packet to gain from
-            found[0] = scene_.intersect(origins[0], directions[0], 0,
-                                        std::numeric_limits<double>::infinity());
-        else
-            scene_.intersect(origins, directions, m, found);
+        scene_.intersect(origins, directions, m, found);
         for (int k = 0; k < m; ++k) hits[lanes[k]] = found[k];
         m = 0;
     };
@@ -126,8 +122,9 @@ void LightTracer::trace(const EmittedRay& ray, Rng& rng, RayScratch& out,
     }
     double tnear = 0;
     bool first_diffuse = true;
-    // Daylight that has not crossed a portal yet is outside: its bounces aim at the portals.
-    bool outside = portal_bounce_ && ray.source != Source::Surface;
+    // Daylight that has not crossed a portal yet is outside: its bounces aim at the portals
+    // (unless a guide draws them; then nobody asks).
+    bool outside = portal_bounce_ && !guide_ && ray.source != Source::Surface;
     for (int vertex = 0; vertex < kMaxVertices; ++vertex) {
         const Hit hit =
             vertex == 0 && first_hit
