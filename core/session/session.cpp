@@ -15,6 +15,10 @@ namespace {
 
 // How often, in rays or pixels, workers look at the stop flag: well under 0.2 s of work.
 constexpr int kStopCheckInterval = 64;
+// A path that reaches a receiver splits when it carries more than this many times the median
+// flux that last pass's useful rays were emitted with (LightTracer::set_split_flux). Rays of
+// `uniform` all carry about the same, so only a mixture's heavy rays split.
+constexpr double kSplitAboveMedian = 4;
 
 Receivers make_receivers(const Scene& scene, std::optional<Camera> camera,
                          std::optional<Sensors> sensors) {
@@ -68,6 +72,7 @@ Session::Session(const SceneDesc& scene, std::optional<Camera> camera,
     chunk_scratch_.assign(chunks, RayScratch(sensors_n, options_.guiding));
     chunk_guide_records_.resize(chunks);
     chunk_feedback_.resize(chunks);
+    chunk_useful_flux_.resize(chunks);
     direct_stage_ = forward_ = direct_ = Tally(pixels, sensors_n);
     direct_rows_.assign(height(), {});
 }
@@ -139,6 +144,7 @@ bool Session::run_pass(const std::function<bool()>& stop) {
                     std::vector<BounceGuide::Record>* records =
                         guide_ ? &chunk_guide_records_[c] : nullptr;
                     std::vector<RayFeedback>& feedback = chunk_feedback_[c];
+                    std::vector<double>& useful_flux = chunk_useful_flux_[c];
                     std::vector<EmittedRay> batch(strategy_->batch_size());
                     std::vector<Hit> first_hits(batch.size());
                     Rng rng(pass_seed, static_cast<uint64_t>(c));
@@ -158,9 +164,11 @@ bool Session::run_pass(const std::function<bool()>& stop) {
                         for (int k = 0; k < m; ++k) {
                             const EmittedRay& ray = batch[k];
                             tracer_.trace(ray, rng, scratch, &first_hits[k]);
+                            const uint64_t useful_before = tally.useful;
                             const double sum_sq =
                                 scratch.fold_into(tally, feedback_weights_, records);
                             const double g_over_p = ray.flux_luminance();
+                            if (tally.useful > useful_before) useful_flux.push_back(g_over_p);
                             if (learns)
                                 feedback.push_back(
                                     {ray.cell, ray.part,
@@ -177,6 +185,7 @@ bool Session::run_pass(const std::function<bool()>& stop) {
         direct_stage_.clear();  // part of a direct pass may be in it
         for (auto& r : chunk_guide_records_) r.clear();
         for (auto& f : chunk_feedback_) f.clear();
+        for (auto& f : chunk_useful_flux_) f.clear();
         return false;
     };
     if (aborted) return discard();
@@ -257,6 +266,7 @@ bool Session::run_pass(const std::function<bool()>& stop) {
         chunk.clear();
     }
     strategy_->end_pass();
+    update_split_flux();
     if (guide_) {
         std::vector<const std::vector<BounceGuide::Record>*> records;
         for (const auto& r : chunk_guide_records_) records.push_back(&r);
@@ -264,6 +274,18 @@ bool Session::run_pass(const std::function<bool()>& stop) {
         for (auto& r : chunk_guide_records_) r.clear();
     }
     return true;
+}
+
+void Session::update_split_flux() {
+    std::vector<double> flux;
+    for (auto& chunk : chunk_useful_flux_) {
+        flux.insert(flux.end(), chunk.begin(), chunk.end());
+        chunk.clear();
+    }
+    if (flux.empty()) return;  // nothing to measure by: the last value stands
+    auto median = flux.begin() + flux.size() / 2;
+    std::nth_element(flux.begin(), median, flux.end());
+    tracer_.set_split_flux(kSplitAboveMedian * *median);
 }
 
 FrameImage Session::frame() const {

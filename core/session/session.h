@@ -82,6 +82,8 @@ class Session {
 
   private:
     bool run_pass(const std::function<bool()>& stop);
+    // The flux above which paths split (LightTracer::set_split_flux), from the last pass.
+    void update_split_flux();
     // The current estimates; the caller holds results_mutex_.
     Rgb pixel_mean(std::size_t p) const;
     // Forward plus direct light at sensor s: mean and standard error.
@@ -110,7 +112,9 @@ class Session {
         double sum_a2;
     };
     std::vector<std::vector<RayFeedback>> chunk_feedback_;
-    FeedbackWeights feedback_weights_;  // from the estimates after the last pass
+    std::vector<std::vector<double>> chunk_useful_flux_;  // emitted flux of the rays that reached
+                                                          // a receiver, for the split flux
+    FeedbackWeights feedback_weights_;                    // from the estimates after the last pass
     Tally direct_stage_;
     std::vector<std::vector<uint32_t>> direct_rows_;  // per image row: its pixels in the stage
 

@@ -1,6 +1,7 @@
 #include "transport/light_tracer.h"
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <tuple>
 
@@ -66,8 +67,9 @@ int LightTracer::connect_to_camera(Vec3 x, Vec3 side, Rgb factor, RayScratch& ou
     return proj.pixel;
 }
 
-void LightTracer::connect_to_sensors(Vec3 x, Vec3 side, Rgb factor, RayScratch& out) const {
+bool LightTracer::connect_to_sensors(Vec3 x, Vec3 side, Rgb factor, RayScratch& out) const {
     const Sensors& sensors = receivers_.sensors;
+    bool reached = false;
     const double y = factor.luminance();
     for (const SensorGroup& g : sensor_groups_) {
         // The prefix bound is loose by epsilon; the exact facing test below decides.
@@ -81,9 +83,13 @@ void LightTracer::connect_to_sensors(Vec3 x, Vec3 side, Rgb factor, RayScratch& 
             double dist2 = dot(to_s, to_s);
             double dist = std::sqrt(dist2);
             double t = scene_.transmittance(x, to_s / dist, dist);
-            if (t > 0) out.add_sensor(s, y * t * proj_x * proj_s / (dist2 * dist2));
+            if (t > 0) {
+                out.add_sensor(s, y * t * proj_x * proj_s / (dist2 * dist2));
+                reached = true;
+            }
         }
     }
+    return reached;
 }
 
 void LightTracer::first_hits(const EmittedRay* rays, int n, Hit* hits) const {
@@ -110,75 +116,107 @@ void LightTracer::first_hits(const EmittedRay* rays, int n, Hit* hits) const {
 void LightTracer::trace(const EmittedRay& ray, Rng& rng, RayScratch& out,
                         const Hit* first_hit) const {
     if (ray.flux.is_black()) return;  // a rejected proposal: counted, carries nothing
-    Rgb flux = ray.flux;
-    Vec3 origin = ray.origin, dir = ray.direction;
     if (ray.source == Source::Surface) {
         // Direct light of an emitting surface at the sensors; the camera sees it directly.
         // The ray's flux covers both faces, one chosen at random: this face carries twice its
         // half, so its radiance per unit flux is 1/π.
         Vec3 n = scene_.normal(ray.triangle);
-        Vec3 side = dot(n, dir) > 0 ? n : -n;
-        connect_to_sensors(origin, side, flux / kPi, out);
+        Vec3 side = dot(n, ray.direction) > 0 ? n : -n;
+        connect_to_sensors(ray.origin, side, ray.flux / kPi, out);
     }
-    double tnear = 0;
-    bool first_diffuse = true;
     // Daylight that has not crossed a portal yet is outside: its bounces aim at the portals
     // (unless a guide draws them; then nobody asks).
-    bool outside = portal_bounce_ && !guide_ && ray.source != Source::Surface;
-    for (int vertex = 0; vertex < kMaxVertices; ++vertex) {
-        const Hit hit =
-            vertex == 0 && first_hit
-                ? *first_hit
-                : scene_.intersect(origin, dir, tnear, std::numeric_limits<double>::infinity());
+    const bool outside = portal_bounce_ && !guide_ && ray.source != Source::Surface;
+    std::vector<Path> pending;  // allocates only when a path splits
+    follow({ray.origin, ray.direction, ray.flux, ray.flux.max(), 0.0, 0, outside, true}, rng, out,
+           first_hit, pending);
+    while (!pending.empty()) {
+        const Path p = pending.back();
+        pending.pop_back();
+        follow(p, rng, out, nullptr, pending);
+    }
+}
+
+void LightTracer::follow(Path p, Rng& rng, RayScratch& out, const Hit* first_hit,
+                         std::vector<Path>& pending) const {
+    for (; p.vertex < kMaxVertices; ++p.vertex) {
+        const Hit hit = first_hit ? *first_hit
+                                  : scene_.intersect(p.origin, p.dir, p.tnear,
+                                                     std::numeric_limits<double>::infinity());
+        first_hit = nullptr;
         if (!hit.found) return;
         // A pane that is a portal counts as crossed when it is reached.
-        if (outside && portal_bounce_->crosses(origin, dir, hit.t + scene_.epsilon()))
-            outside = false;
+        if (p.outside && portal_bounce_->crosses(p.origin, p.dir, hit.t + scene_.epsilon()))
+            p.outside = false;
         const Material& m = scene_.material(hit.triangle);
         if (m.kind == Material::Kind::Glass) {
             // Specular: reflect or pass straight through, chosen in proportion, absorbing the rest.
-            GlassResponse g = thin_glass(dot(dir, hit.normal), m.ior, m.transmissivity);
+            GlassResponse g = thin_glass(dot(p.dir, hit.normal), m.ior, m.transmissivity);
             double kept = g.reflectance + g.transmittance;
-            if (rng.uniform() * kept < g.reflectance) dir = reflect(dir, hit.normal);
-            flux *= kept;
-            origin = hit.point;
-            tnear = scene_.epsilon();
+            if (rng.uniform() * kept < g.reflectance) p.dir = reflect(p.dir, hit.normal);
+            p.flux *= kept;
+            p.origin = hit.point;
+            p.tnear = scene_.epsilon();
             continue;
         }
         if (!m.scatters_diffusely()) return;
-        Vec3 side = dot(dir, hit.normal) < 0 ? hit.normal : -hit.normal;
-        Vec3 x = hit.point + side * scene_.epsilon();
-        Rgb reflected = flux * m.reflectance;
+        const Vec3 side = dot(p.dir, hit.normal) < 0 ? hit.normal : -hit.normal;
+        const Vec3 x = hit.point + side * scene_.epsilon();
+        const Rgb reflected = p.flux * m.reflectance;
         out.begin_vertex();
         const int pixel = connect_to_camera(x, side, reflected / kPi, out);
         // Where the ray entered the visible scene: its first diffuse vertex, past any glass.
-        if (first_diffuse && pixel >= 0) out.set_entry(pixel);
-        first_diffuse = false;
-        connect_to_sensors(x, side, reflected / kPi, out);
-        const double survive = std::min(1.0, reflected.max() / (kRouletteFloor * ray.flux.max()));
+        if (p.first_diffuse && pixel >= 0) out.set_entry(pixel);
+        p.first_diffuse = false;
+        const bool reached = connect_to_sensors(x, side, reflected / kPi, out) || pixel >= 0;
+        const double survive = std::min(1.0, reflected.max() / (kRouletteFloor * p.roulette_flux));
         if (rng.uniform() >= survive) return;
-        flux = reflected / survive;
-        if (guide_) {
-            // A colour the surface does not reflect (red light on a green wall) ends here: it
-            // carries nothing, and a zero flux would make the bounce's feedback infinite.
-            if (!(flux.luminance() > 0)) return;
-            const BounceGuide::Draw g = guide_->sample(x, side, rng);
-            out.add_guided_bounce(g.slot, flux.luminance(), g.pdf);
-            const double cos_out = dot(g.direction, side);
-            if (cos_out <= 0) return;  // drawn into the surface: carries nothing
-            flux *= cos_out / (kPi * g.pdf);
-            dir = g.direction;
-        } else if (outside) {
-            const PortalBounce::Draw b = portal_bounce_->sample(x, side, rng);
-            if (b.weight == 0) return;  // drawn into the surface: carries nothing
-            flux *= b.weight;
-            dir = b.direction;
-        } else {
-            dir = Frame(side).to_world(sample_cosine_hemisphere(rng));
+        p.flux = reflected / survive;
+        const int copies =
+            split_count(reached, p.flux, kMaxCopies - static_cast<int>(pending.size()));
+        if (copies > 1) {
+            p.flux = p.flux / copies;
+            p.roulette_flux /= copies;
+            // Each copy draws its own bounce and waits to be followed from the next vertex.
+            for (int k = 1; k < copies; ++k) {
+                Path copy = p;
+                if (!bounce(x, side, copy, rng, out)) continue;
+                ++copy.vertex;
+                pending.push_back(copy);
+            }
         }
-        origin = x;
-        tnear = 0;
+        if (!bounce(x, side, p, rng, out)) return;
     }
+}
+
+int LightTracer::split_count(bool reached, Rgb flux, int room) const {
+    if (!reached || split_flux_ <= 0 || guide_) return 1;
+    const double share = flux.luminance() / split_flux_;
+    return share > 1 ? std::min(room, static_cast<int>(std::ceil(share))) : 1;
+}
+
+bool LightTracer::bounce(Vec3 x, Vec3 side, Path& p, Rng& rng, RayScratch& out) const {
+    if (guide_) {
+        // A colour the surface does not reflect (red light on a green wall) ends here: it
+        // carries nothing, and a zero flux would make the bounce's feedback infinite.
+        if (!(p.flux.luminance() > 0)) return false;
+        const BounceGuide::Draw g = guide_->sample(x, side, rng);
+        out.add_guided_bounce(g.slot, p.flux.luminance(), g.pdf);
+        const double cos_out = dot(g.direction, side);
+        if (cos_out <= 0) return false;  // drawn into the surface: carries nothing
+        p.flux *= cos_out / (kPi * g.pdf);
+        p.dir = g.direction;
+    } else if (p.outside) {
+        const PortalBounce::Draw b = portal_bounce_->sample(x, side, rng);
+        if (b.weight == 0) return false;  // drawn into the surface: carries nothing
+        p.flux *= b.weight;
+        p.dir = b.direction;
+    } else {
+        p.dir = Frame(side).to_world(sample_cosine_hemisphere(rng));
+    }
+    p.origin = x;
+    p.tnear = 0;
+    return true;
 }
 
 }  // namespace fenestra

@@ -27,19 +27,45 @@ class LightTracer {
     // `first_hit`, when given, is where the ray's first segment ends (first_hits).
     void trace(const EmittedRay& ray, Rng& rng, RayScratch& out,
                const Hit* first_hit = nullptr) const;
+    // Splitting: a path that reaches a receiver carrying more than this flux luminance goes on
+    // as up to kMaxCopies independent copies, each with its share (0: never). Rays whose weight
+    // the emission density left large (defensive rays on paths it neglects) then spread their
+    // later bounces over the camera's view instead of landing as a few heavy samples. Off under
+    // a guide, whose feedback follows a single chain of vertices.
+    void set_split_flux(double flux_luminance) { split_flux_ = flux_luminance; }
+    static constexpr int kMaxCopies = 16;
 
   private:
+    // A path's state where it leaves a vertex (or the source).
+    struct Path {
+        Vec3 origin, dir;
+        Rgb flux;
+        double roulette_flux;  // roulette measures against this: the emitted max, or a copy's share
+        double tnear;
+        int vertex;
+        bool outside, first_diffuse;
+    };
+    // Follows p until it ends; copies split off are appended to `pending`.
+    void follow(Path p, Rng& rng, RayScratch& out, const Hit* first_hit,
+                std::vector<Path>& pending) const;
+    // How many copies a path leaving a vertex goes on as, with room for `room`.
+    int split_count(bool reached, Rgb flux, int room) const;
+    // Draws p's direction out of x (guide, portals or cosine) and weighs its flux; false when
+    // the path ends there.
+    bool bounce(Vec3 x, Vec3 side, Path& p, Rng& rng, RayScratch& out) const;
     // Light leaving point x (on the side of unit normal `side`) toward each receiver, with
     // `radiance_factor` the outgoing radiance per unit flux (the BRDF ρ/π, or 1/π for the face an
     // emitting surface emitted from) times the flux. connect_to_camera returns the pixel it
     // added to, or -1 when the camera does not see x.
     int connect_to_camera(Vec3 x, Vec3 side, Rgb radiance_factor, RayScratch& out) const;
-    void connect_to_sensors(Vec3 x, Vec3 side, Rgb radiance_factor, RayScratch& out) const;
+    // True when some sensor got light.
+    bool connect_to_sensors(Vec3 x, Vec3 side, Rgb radiance_factor, RayScratch& out) const;
 
     const Scene& scene_;
     const Receivers& receivers_;
     const BounceGuide* guide_;
     std::optional<PortalBounce> portal_bounce_;
+    double split_flux_ = 0;
     // Sensors that share a normal n, by increasing n·p. A point x is in front of those with
     // n·p < n·x only, a prefix of the list: most vertices (the floor, the ground outside)
     // face no sensor and skip the loop.
