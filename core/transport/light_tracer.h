@@ -1,6 +1,7 @@
 #pragma once
-// Forward (light) tracing: follows one emitted ray through the scene with random scattering
-// and Russian roulette, and connects every diffuse vertex to the camera and to every sensor.
+// Forward (light) tracing: follows one emitted ray through the scene with random scattering,
+// Russian roulette and splitting, and connects every diffuse vertex to the camera and to every
+// sensor.
 #include <optional>
 #include <vector>
 
