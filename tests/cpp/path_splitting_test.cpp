@@ -11,16 +11,11 @@
 #include "math/rng.h"
 #include "math/sampling.h"
 #include "scene/scene.h"
+#include "test_quad.h"
 #include "transport/light_tracer.h"
 
 namespace fenestra {
 namespace {
-
-void quad(SceneDesc& d, const char* name, Vec3 o, Vec3 u, Vec3 v, const Material& m) {
-    std::vector<double> verts;
-    for (Vec3 p : {o, o + u, o + u + v, o + v}) verts.insert(verts.end(), {p.x, p.y, p.z});
-    d.add_mesh(name, verts, {0, 1, 2, 0, 2, 3}, m, {});
-}
 
 // A closed 4 x 4 x 3 m room of reflectance 0.7: paths bounce many times and meet the sensors
 // (one per wall, floor and ceiling) at every vertex.

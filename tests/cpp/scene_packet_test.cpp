@@ -8,18 +8,13 @@
 
 #include "math/rng.h"
 #include "scene/scene.h"
+#include "test_quad.h"
 #include "transport/light_tracer.h"
 
 namespace fenestra {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-void quad(SceneDesc& d, const char* name, Vec3 o, Vec3 u, Vec3 v, const Material& m) {
-    std::vector<double> verts;
-    for (Vec3 p : {o, o + u, o + u + v, o + v}) verts.insert(verts.end(), {p.x, p.y, p.z});
-    d.add_mesh(name, verts, {0, 1, 2, 0, 2, 3}, m, {});
-}
 
 // A floor, two stacked panes, a third pane overhead on its own, a blocker and open sky: every
 // kind of walk (miss, glass then sky, glass then surface, blocked).
