@@ -44,6 +44,7 @@ void RayScratch::add_sensor(int sensor, double lux) {
     if (!(lux > 0)) return;
     if (sensor_value_[sensor] == 0.0) sensors_touched_.push_back(sensor);
     sensor_value_[sensor] += lux;
+    sensor_feedback_[sensor] += feedback_scale_ * lux;
     if (guided_) sensor_samples_.push_back({sensor, vertex_, lux});
 }
 
@@ -72,6 +73,7 @@ double RayScratch::fold_into(Tally& tally, const FeedbackWeights& weights,
     bounces_.clear();
     sensor_samples_.clear();
     vertex_ = -1;
+    feedback_scale_ = 1;
     if (pixels_.empty() && sensors_touched_.empty()) return 0.0;
     double sum_sq = 0;
     std::sort(pixels_.begin(), pixels_.end(),
@@ -79,21 +81,25 @@ double RayScratch::fold_into(Tally& tally, const FeedbackWeights& weights,
     for (std::size_t i = 0; i < pixels_.size();) {
         int p = pixels_[i].pixel;
         Rgb v;
-        for (; i < pixels_.size() && pixels_[i].pixel == p; ++i) v += pixels_[i].value;
+        double y_feedback = 0;
+        for (; i < pixels_.size() && pixels_[i].pixel == p; ++i) {
+            v += pixels_[i].value;
+            y_feedback += pixels_[i].feedback_scale * pixels_[i].value.luminance();
+        }
         if (tally.pixel_sq[p] == 0.0) tally.touched.push_back(static_cast<uint32_t>(p));
         tally.pixel_rgb[3 * p] += v.r;
         tally.pixel_rgb[3 * p + 1] += v.g;
         tally.pixel_rgb[3 * p + 2] += v.b;
         double y = v.luminance();
         tally.pixel_sq[p] += y * y;
-        sum_sq += weights.pixel[p] * y * y;
+        sum_sq += weights.pixel[p] * y_feedback * y_feedback;
     }
     for (int s : sensors_touched_) {
         double e = sensor_value_[s];
         tally.sensor_sum[s] += e;
         tally.sensor_sq[s] += e * e;
-        sum_sq += weights.sensor[s] * e * e;
-        sensor_value_[s] = 0.0;
+        sum_sq += weights.sensor[s] * sensor_feedback_[s] * sensor_feedback_[s];
+        sensor_value_[s] = sensor_feedback_[s] = 0.0;
     }
     // After the pixel loop: the entry pixel is among pixels_, so it is in `touched` now.
     if (entry_ >= 0) tally.entries[entry_] += 1;

@@ -1,4 +1,5 @@
 #pragma once
+#include <cmath>
 // Per-pixel and per-sensor sums of independent samples and of their squares: the film's
 // estimate and its estimated error come from these.
 #include <cstdint>
@@ -52,10 +53,20 @@ Estimate estimate(double sum, double sum_sq, double n);
 class alignas(64) RayScratch {
   public:
     // `guided`: the rays may have guided bounces, so sensor samples are kept by vertex too.
-    RayScratch(std::size_t sensors, bool guided) : sensor_value_(sensors, 0.0), guided_(guided) {}
+    RayScratch(std::size_t sensors, bool guided)
+        : sensor_value_(sensors, 0.0), sensor_feedback_(sensors, 0.0), guided_(guided) {}
     // Each diffuse vertex opens with this, so that guided bounces learn what came after them.
     void begin_vertex() { ++vertex_; }
-    void add_pixel(int pixel, Rgb value) { pixels_.push_back({pixel, vertex_, value}); }
+    void add_pixel(int pixel, Rgb value) {
+        pixels_.push_back({pixel, vertex_, value, feedback_scale_});
+    }
+    // The samples that follow come from one of `copies` copies of a split path: the feedback
+    // counts each as sqrt(copies) times its value, so Σ w y² estimates what the unsplit path
+    // would have fed back. Splitting lowers the ray's own second moment; fed back as it is, it
+    // starved the leaves the learned density neglects, which only heavy (split) rays find
+    // (inner room, 20 s, 4 seeds: adaptive's RMS 1.5 unsplit, 4.0 split; so fed back, 2.1
+    // against 1.6 over 8 seeds, one of them heavy).
+    void set_copies(double copies) { feedback_scale_ = std::sqrt(copies); }
     void add_sensor(int sensor, double lux);
     // The pixel that sees the ray's first diffuse vertex (it also got that vertex's add_pixel).
     void set_entry(int pixel) { entry_ = pixel; }
@@ -76,6 +87,7 @@ class alignas(64) RayScratch {
     struct PixelSample {
         int pixel, vertex;
         Rgb value;
+        double feedback_scale;
     };
     struct SensorSample {
         int sensor, vertex;
@@ -88,12 +100,14 @@ class alignas(64) RayScratch {
     };
     std::vector<PixelSample> pixels_;
     std::vector<double> sensor_value_;
+    std::vector<double> sensor_feedback_;  // Σ feedback_scale x lux, for fold_into's Σ w y²
     std::vector<int> sensors_touched_;
     std::vector<SensorSample> sensor_samples_;  // by vertex, for record_bounces
     bool guided_;
     std::vector<Bounce> bounces_;
     std::vector<double> later_;  // per vertex, scratch for record_bounces
     int entry_ = -1, vertex_ = -1;
+    double feedback_scale_ = 1;
 };
 
 }  // namespace fenestra

@@ -128,8 +128,8 @@ void LightTracer::trace(const EmittedRay& ray, Rng& rng, RayScratch& out,
     // (unless a guide draws them; then nobody asks).
     const bool outside = portal_bounce_ && !guide_ && ray.source != Source::Surface;
     std::vector<Path> pending;  // allocates only when a path splits
-    follow({ray.origin, ray.direction, ray.flux, ray.flux.max(), 0.0, 0, outside, true}, rng, out,
-           first_hit, pending);
+    follow({ray.origin, ray.direction, ray.flux, ray.flux.max(), 0.0, 1.0, 0, outside, true}, rng,
+           out, first_hit, pending);
     while (!pending.empty()) {
         const Path p = pending.back();
         pending.pop_back();
@@ -139,6 +139,7 @@ void LightTracer::trace(const EmittedRay& ray, Rng& rng, RayScratch& out,
 
 void LightTracer::follow(Path p, Rng& rng, RayScratch& out, const Hit* first_hit,
                          std::vector<Path>& pending) const {
+    out.set_copies(p.copies);
     for (; p.vertex < kMaxVertices; ++p.vertex) {
         const Hit hit = first_hit ? *first_hit
                                   : scene_.intersect(p.origin, p.dir, p.tnear,
@@ -177,6 +178,8 @@ void LightTracer::follow(Path p, Rng& rng, RayScratch& out, const Hit* first_hit
         if (copies > 1) {
             p.flux = p.flux / copies;
             p.roulette_flux /= copies;
+            p.copies *= copies;
+            out.set_copies(p.copies);
             // Each copy draws its own bounce and waits to be followed from the next vertex.
             for (int k = 1; k < copies; ++k) {
                 Path copy = p;

@@ -43,6 +43,7 @@ class LightTracer {
         Rgb flux;
         double roulette_flux;  // roulette measures against this: the emitted max, or a copy's share
         double tnear;
+        double copies;  // how many copies of the emitted ray this path is one of
         int vertex;
         bool outside, first_diffuse;
     };

@@ -1,6 +1,6 @@
 // The estimates learning rests on: shrunk leaf means (PositionTree::shrunk_means), what a
 // split does to them, and the relative feedback weights (FeedbackWeights::relative), against
-// hand-computed values.
+// hand-computed values, and the feedback of a split ray (RayScratch::set_copies).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,6 +8,7 @@
 #include "emission/learned_density.h"
 #include "emission/position_tree.h"
 #include "film/feedback_weights.h"
+#include "film/tally.h"
 
 namespace fenestra {
 namespace {
@@ -101,6 +102,30 @@ TEST(FeedbackWeights, InverseSquaresFlooredAtATenthOfTheMeanSensorsCountAsTheIma
     EXPECT_DOUBLE_EQ(w.sensor[1], 2.0 / (100.0 * 100.0));
     const FeedbackWeights sensors_only = FeedbackWeights::relative({}, {50, 50});
     EXPECT_DOUBLE_EQ(sensors_only.sensor[0], 1.0 / 2500.0);
+}
+
+// Four copies of a split path, a quarter of its flux each, landing on four pixels and a sensor:
+// the film gets their values, while the feedback counts each copy's samples at twice (√4) their
+// value, so that the copies' Σ w y² is on average what the unsplit path would have fed back.
+TEST(RayScratchFeedback, CopiesFeedBackWhatTheUnsplitPathWould) {
+    FeedbackWeights weights(4, 1);
+    weights.pixel = {1, 1, 1, 1};
+    weights.sensor = {2};
+    Tally tally(4, 1);
+    RayScratch scratch(1, false);
+    scratch.add_pixel(0, Rgb(3.0));  // before the split: counted as it is
+    scratch.set_copies(4);
+    for (int p = 0; p < 4; ++p) scratch.add_pixel(p, Rgb(0.25));
+    scratch.add_sensor(0, 0.5);
+    const double q = scratch.fold_into(tally, weights);
+    // Pixel 0: (3 + 2 x 0.25)²; pixels 1-3: (2 x 0.25)² each; the sensor: 2 x (2 x 0.5)².
+    EXPECT_NEAR(q, 3.5 * 3.5 + 3 * 0.25 + 2 * 1.0, 1e-12);
+    EXPECT_NEAR(tally.pixel_sq[0], 3.25 * 3.25, 1e-12);  // the film keeps the true values
+    EXPECT_NEAR(tally.pixel_sq[1], 0.0625, 1e-12);
+    EXPECT_NEAR(tally.sensor_sq[0], 0.25, 1e-12);
+    // The next ray starts unsplit.
+    scratch.add_pixel(2, Rgb(1.0));
+    EXPECT_NEAR(scratch.fold_into(tally, weights), 1.0, 1e-12);
 }
 
 }  // namespace
