@@ -86,7 +86,7 @@ int main(int argc, char** argv) {
 
     // On a shared machine the least disturbed of several runs is the fairest figure; engine
     // and raw runs alternate, so that both see the same spells of load from other work.
-    const int repeats = 5;
+    const int repeats = 9;
     double engine_seconds = 1e300, raw_seconds = 1e300;
     std::string pair_ratios;  // raw / engine of each alternation: how much the load moved it
     SessionStats engine_stats;

@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import json
 import pathlib
+import statistics
 import subprocess
 import sys
 
@@ -51,7 +52,8 @@ def main() -> None:
         r = json.loads(out)
         rows.append(f"| `{scene}` | {r['threads']} | {r['rays_emitted']:,} | {r['rays_traced']:,} "
                     f"| {r['engine_rays_per_second'] / 1e6:.2f} M/s | {r['raw_rays_per_second'] / 1e6:.2f} M/s "
-                    f"| **{r['ratio']:.0%}** | {min(r['pair_ratios']):.0%}–{max(r['pair_ratios']):.0%} |")
+                    f"| **{r['ratio']:.0%}** | {statistics.median(r['pair_ratios']):.0%} "
+                    f"| {min(r['pair_ratios']):.0%}–{max(r['pair_ratios']):.0%} |")
         print(out.strip())
     update_section("ray_throughput", "\n".join([
         "## Forward-ray throughput against raw Embree",
@@ -59,16 +61,17 @@ def main() -> None:
         "Every ray a session traced in its passes (forward segments, shadow rays to camera and",
         "sensors, camera and sensor rays for direct light) is recorded, then replayed alone",
         "through `rtcIntersect1` / `rtcOccluded1` on a task arena of the same size. Each figure",
-        "is the best of 5 runs; engine and raw runs alternate, so both meet the same load from",
+        "is the best of 9 runs; engine and raw runs alternate, so both meet the same load from",
         "other work on the machine. Target: the engine at least 60% of raw Embree. The daylit",
         "room has 44 triangles, so Embree's traversal is nearly free and the engine's per-ray",
         "sampling and connection work dominate; the furnished room (~205k triangles) is closer",
-        "to a real model. The last column is the range of the ratio within single engine-raw",
-        "pairs: how much the machine's load moved it during the run.",
+        "to a real model. The last two columns are the median and the range of the ratio within",
+        "single engine-raw pairs: how much the machine's load moved it during the run (the same",
+        "binary reads 53-65% from one run to the next in the machine's spells).",
         "",
         "| scene | threads | rays emitted | rays traced | engine | raw Embree | engine / raw "
-        "| pairs |",
-        "|---|---|---|---|---|---|---|---|",
+        "| median pair | pairs |",
+        "|---|---|---|---|---|---|---|---|---|",
         *rows,
     ]))
 
