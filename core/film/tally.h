@@ -1,7 +1,7 @@
 #pragma once
-#include <cmath>
 // Per-pixel and per-sensor sums of independent samples and of their squares: the film's
 // estimate and its estimated error come from these.
+#include <cmath>
 #include <cstdint>
 #include <utility>
 #include <vector>
@@ -75,7 +75,8 @@ class alignas(64) RayScratch {
     void add_guided_bounce(uint32_t slot, double flux, double pdf) {
         bounces_.push_back({slot, vertex_, pdf / flux});
     }
-    // Folds the ray into `tally` and clears; returns Σ w_P y_P² over the receivers it reached.
+    // Folds the ray into `tally` and clears; returns Σ w_P y_P² over the receivers it reached
+    // (with split copies' samples scaled as set_copies says).
     // With `guide_records`, appends each guided bounce's feedback: Σ w y² of what the later
     // vertices added (per vertex, cross terms left out) times (pdf / flux)².
     double fold_into(Tally& tally, const FeedbackWeights& weights,
