@@ -6,6 +6,8 @@
 #include <cmath>
 #include <limits>
 
+#include "film/feedback_weights.h"
+#include "film/tally.h"
 #include "math/rng.h"
 #include "scene/scene.h"
 #include "test_quad.h"
@@ -149,6 +151,41 @@ TEST(ScenePacket, TracerFirstHitsSkipRejectedRaysAndKeepTheOrder) {
     if (one.found) {
         EXPECT_EQ(single.triangle, one.triangle);
     }
+}
+
+// trace() given the first hit from first_hits() follows each ray as it would alone: the same
+// random numbers give the same sensor readings (up to the packet's float rounding of t).
+TEST(ScenePacket, TracerGivenItsFirstHitsReadsWhatItWouldAlone) {
+    Scene scene(panes(true));
+    Receivers receivers;
+    receivers.sensors =
+        Sensors({{0.3, 0.4, 0.01}, {-2, 1, 0.01}, {1, 3, 1}}, {{0, 0, 1}, {0, 0, 1}, {0, -1, 0}});
+    const LightTracer tracer(scene, receivers);
+    const int n = 4 * Scene::kPacket;
+    std::vector<EmittedRay> rays(n);
+    Rng draw(4, 2);
+    const std::vector<Vec3> dirs = directions(n, 7);
+    for (int i = 0; i < n; ++i) {
+        rays[i].origin = {6 * draw.uniform() - 3, 6 * draw.uniform() - 3, 3 * draw.uniform()};
+        rays[i].direction = dirs[i];
+        rays[i].flux = Rgb(1.0);
+    }
+    std::vector<Hit> hits(n);
+    tracer.first_hits(rays.data(), n, hits.data());
+    const FeedbackWeights weights(0, receivers.sensors.size());
+    Tally given(0, receivers.sensors.size()), alone(0, receivers.sensors.size());
+    RayScratch scratch(receivers.sensors.size(), false);
+    for (int i = 0; i < n; ++i) {
+        Rng a(11, i), b(11, i);
+        tracer.trace(rays[i], a, scratch, &hits[i]);
+        scratch.fold_into(given, weights);
+        tracer.trace(rays[i], b, scratch);
+        scratch.fold_into(alone, weights);
+    }
+    EXPECT_GT(given.useful, 10u) << "too few rays reached a sensor to compare";
+    EXPECT_EQ(given.useful, alone.useful);
+    for (std::size_t s = 0; s < receivers.sensors.size(); ++s)
+        EXPECT_NEAR(given.sensor_sum[s], alone.sensor_sum[s], 1e-5 * alone.sensor_sum[s]) << s;
 }
 
 }  // namespace
