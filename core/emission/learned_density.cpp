@@ -93,15 +93,9 @@ void LearnedDensity::rebuild() {
         b.value = b.tree.shrunk_means(b.q_sum, b.count, k, mean_q);
         for (double& v : b.value) v = std::sqrt(v);
         std::vector<double> w(n);
-        double bin_q = b.tree.held_sum(), bin_count = b.tree.held_count();
-        for (int l = 0; l < n; ++l) {
-            w[l] = b.tree.leaf(l).size * b.tree.leaf(l).size * b.value[l];
-            bin_q += b.q_sum[l];
-            bin_count += b.count[l];
-        }
+        for (int l = 0; l < n; ++l) w[l] = b.tree.leaf(l).size * b.tree.leaf(l).size * b.value[l];
         b.leaf_choice = Distribution1D(w);
-        const double shrunk_q = bin_count + k > 0 ? (bin_q + k * mean_q) / (bin_count + k) : 0.0;
-        masses.push_back(b.leaf_choice.total() > 0 ? b.weight * std::sqrt(shrunk_q) : 0.0);
+        masses.push_back(b.weight * b.leaf_choice.total());
         b.first_leaf = first;
         first += static_cast<uint32_t>(n);
         bin_of_leaf_.insert(bin_of_leaf_.end(), n, static_cast<int>(i));

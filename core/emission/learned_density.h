@@ -4,8 +4,12 @@
 // pool. Leaves split where the learned mass concentrates, under a memory bound. Shared by the
 // adaptive strategies, which differ in what a bin is.
 //
-// Density (7) asks for p ∝ w sqrt(<Q>): a bin's share is w_b sqrt(<Q>_b), its Q pooled over
-// all its leaves, and within a bin a leaf's share is area x sqrt(<Q>_l). Q is heavy-tailed and
+// Density (7) asks for p ∝ w sqrt(<Q>) cell by cell, and a cell is a bin's leaf: a leaf's share
+// is w_b x area x sqrt(<Q>_l), so a bin's is the sum over its leaves. (A bin's share from its
+// Q pooled over its samples instead is the mean Q where its rays went, not over its area: it
+// gave a bin whose light is concentrated, the sun through one window, up to the inverse of
+// that spot's share of the area more than (7), and starved bins whose light is spread, such
+// as the low sky through the house's side windows.) Q is heavy-tailed and
 // rare where the light is rare but matters, so every mean is shrunk toward its parent's
 // (PositionTree::shrunk_means): a leaf whose few samples have not yet met that light inherits
 // its neighbourhood's mean instead of reading 0. (A leaf share of area x <sqrt Q>, tried for

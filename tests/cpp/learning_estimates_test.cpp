@@ -55,9 +55,11 @@ TEST(ShrunkMeans, ASplitLeafsSamplesStayWithItsNodeAndItsChildrenStartFromItsMea
     EXPECT_DOUBLE_EQ(tree.held_count(), 12);
 }
 
-TEST(LearnedDensity, ASplitKeepsItsBinsShare) {
-    // Two bins of equal weight and equal mean Q: bin 0's all in one of its 16 leaves, bin 1's
-    // spread evenly. Leaves split, and the bins' shares stay equal.
+TEST(LearnedDensity, BinsShareAsEquationSevenAndKeepItWhenLeavesSplit) {
+    // Two bins of equal weight and equal mean Q over their area: bin 0's all in one of its 16
+    // leaves (16 there), bin 1's spread evenly (1 everywhere). (7) gives every leaf
+    // w x area x sqrt(<Q>), so bin 0 has (1/16) sqrt(16) against bin 1's 1: a share of 0.2,
+    // before the leaves split and after. (Its Q pooled over its samples would give it 0.5.)
     LearnedDensity::Settings settings;
     settings.prior_samples = 0;
     LearnedDensity density({1.0, 1.0}, settings);
@@ -68,16 +70,20 @@ TEST(LearnedDensity, ASplitKeepsItsBinsShare) {
                 const double q = bin == 1 ? 1.0 : (i == 0 && j == 0 ? 16.0 : 0.0);
                 for (int r = 0; r < 1000; ++r) density.record(leaf, q);
             }
+    Rng rng(1, 2);
+    const int n = 200000;
+    auto expect_share = [&] {
+        int in_bin0 = 0;
+        for (int k = 0; k < n; ++k) in_bin0 += density.sample(rng).bin == 0;
+        EXPECT_NEAR(static_cast<double>(in_bin0) / n, 0.2, 4 * std::sqrt(0.2 * 0.8 / n));
+    };
     density.update();  // learns the values that decide the splits
+    expect_share();
     const std::size_t leaves = density.leaf_count();
     density.update();
     ASSERT_GT(density.leaf_count(), leaves);
     ASSERT_TRUE(density.learned());  // the samples the split leaves held still count
-    Rng rng(1, 2);
-    const int n = 200000;
-    int in_bin0 = 0;
-    for (int k = 0; k < n; ++k) in_bin0 += density.sample(rng).bin == 0;
-    EXPECT_NEAR(static_cast<double>(in_bin0) / n, 0.5, 4 * std::sqrt(0.25 / n));
+    expect_share();
 }
 
 TEST(FeedbackWeights, StartAtZeroSoNothingIsLearnedBeforeAnEstimate) {

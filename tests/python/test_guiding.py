@@ -63,11 +63,6 @@ def test_guided_agrees_with_portal_on_the_wide_gap_inner_room():
                           ("portal", "adaptive guided"))
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "guiding lowers the error behind the 2 cm gap too little: the median region sigma over "
-    "seeds 1-4 is 0.29 guided against 0.37 unguided (over seeds 1-8 with the roulette at "
-    "max(rho) of sessions 1-6, 0.31 against 0.22: the single seed 5 this test used passed then "
-    "by luck, 0.058 against 0.259). Either way a few rays that pass the gap carry the error"))
 def test_guiding_lowers_the_error_behind_the_gap():
     """All of the committed inner room's light passes the 2 cm gap after bouncing in the outer
     room, which no emission density can aim at: at the same number of rays, guided `adaptive`

@@ -584,12 +584,6 @@ def test_no_portal_faces_warns_and_renders_uniform_bit_for_bit(tags, alpha):
 # 5. committed inner_room (ground 0.2): portal alpha = 0.1 against adaptive
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "adaptive, issue 4: its inner sensors are not resolved in CI time: 25 M rays bring them to "
-    "7.3-8.7% (one above the 8% needed). Splitting heavy paths alone brought them to 1.7-3.1% "
-    "but made the inner room's camera region 2.9x worse; with the copies' feedback scaled "
-    "(session 8) the region is back and the sensors are as in session 7 (3.8-8.4%). "
-    "Heavy-tailed, not biased: the outer sensors and the region agree"))
 def test_committed_inner_room_portal_alpha01_agrees_with_adaptive():
     """Both are unbiased for any marking: they agree on the region mean and all 8 sensors, and
     adaptive agrees with uniform at the outer sensors. Both runs must resolve the inner room
