@@ -60,7 +60,7 @@ void LearnedDensity::update() {
                 continue;
             // The children start empty, each shrunk toward the parent's mean until its own
             // samples outweigh it; the parent's node keeps the samples for its own mean and
-            // its bin's. (The parent's sums shared out instead would hold children the light
+            // its ancestors'. (The parent's sums shared out instead would hold children the light
             // misses at its mean for good: Q pools over every pass.)
             b.tree.split(l, b.q_sum[l], b.count[l]);
             b.q_sum[l] = b.count[l] = 0;
