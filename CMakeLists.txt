@@ -8,6 +8,14 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 add_compile_options(-Wall -Wextra)
+# Link-time optimisation in Release: a forward ray's work crosses files (sampling, scene
+# queries, the camera's projection), and inlining across them measured 2-4% more rays per
+# second on the daylit and furnished rooms (bench/ray_throughput.py, alternating runs).
+include(CheckIPOSupported)
+check_ipo_supported(RESULT ipo_supported LANGUAGES CXX)
+if(ipo_supported)
+  set(CMAKE_INTERPROCEDURAL_OPTIMIZATION_RELEASE ON)
+endif()
 
 # Debian's Python, the one Blender 3.4 embeds; not whatever python3 is first on PATH.
 set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python the module is built for")
