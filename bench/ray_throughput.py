@@ -67,7 +67,7 @@ def main() -> None:
         "sampling and connection work dominate; the furnished room (~205k triangles) is closer",
         "to a real model. The last two columns are the median and the range of the ratio within",
         "single engine-raw pairs: how much the machine's load moved it during the run (the same",
-        "binary reads 53-65% from one run to the next in the machine's spells).",
+        "binary reads 52-67% from one run to the next in the machine's spells).",
         "",
         "| scene | threads | rays emitted | rays traced | engine | raw Embree | engine / raw "
         "| median pair | pairs |",
