@@ -53,7 +53,11 @@ TEST(BounceGuide, DrawsMatchTheirDensity) {
             ++behind;
             continue;
         }
-        const double a = 1 / d.pdf, b = c / d.pdf;
+        // √cos / pdf, not 1 / pdf: the mixture's cosine part makes 1 / pdf grow as 1 / cos
+        // toward the horizon, so its variance diverges (logarithmically) and its z-score,
+        // from the sample variance, read -2 to -4 for several of 24 seeds under either RNG.
+        // √cos still weighs the directions near the horizon, with a finite variance.
+        const double a = std::sqrt(c) / d.pdf, b = c / d.pdf;
         s1 += a;
         s1_sq += a * a;
         sc += b;
@@ -64,10 +68,11 @@ TEST(BounceGuide, DrawsMatchTheirDensity) {
         const double mean = sum / n, var = sum_sq / n - mean * mean;
         return (mean - exact) / std::sqrt(var / n);
     };
-    const double z_solid = z(s1, s1_sq, 2 * kPiTest), z_cos = z(sc, sc_sq, kPiTest);
-    std::printf("    E[1/pdf] z = %.2f, E[cos/pdf] z = %.2f, behind %.3f, near %.4f\n", z_solid,
-                z_cos, double(behind) / n, double(near_toward) / n);
-    EXPECT_LT(std::abs(z_solid), 4.0);
+    // ∫ √cos dω = 4π/3 and ∫ cos dω = π over the hemisphere.
+    const double z_sqrt_cos = z(s1, s1_sq, 4 * kPiTest / 3), z_cos = z(sc, sc_sq, kPiTest);
+    std::printf("    E[sqrt(cos)/pdf] z = %.2f, E[cos/pdf] z = %.2f, behind %.3f, near %.4f\n",
+                z_sqrt_cos, z_cos, double(behind) / n, double(near_toward) / n);
+    EXPECT_LT(std::abs(z_sqrt_cos), 4.0);
     EXPECT_LT(std::abs(z_cos), 4.0);
     EXPECT_EQ(behind, 0);
     // Learning concentrated the draws: more than twice what cosine sampling puts within
