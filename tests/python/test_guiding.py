@@ -66,23 +66,31 @@ def test_guided_agrees_with_portal_on_the_wide_gap_inner_room():
 def test_guiding_lowers_the_error_behind_the_gap():
     """All of the committed inner room's light passes the 2 cm gap after bouncing in the outer
     room, which no emission density can aim at: at the same number of rays, guided `adaptive`
-    has a lower region error than unguided, in the median over four seeds (a single seed's
-    error is itself heavy-tailed here). Its mean is not compared here: in this many rays both
-    estimates are heavy-tailed; the agreement is checked above on the wide gap."""
+    leaves the region's typical pixel less noisy than unguided, in each of four seeds.
+
+    The statistic is the median over the region's pixels of the relative error estimate (4-9%
+    of the pixels are still dark unguided, and count as infinitely noisy). Over
+    seeds 1-12 it read 0.63-0.73 unguided and 0.38-0.45 guided (per seed, a ratio of 0.51-0.65).
+    The region mean's error is not used: it is set by the few heaviest rays of a run, and its
+    ratio swings from 0.2 to 5 between sets of four seeds (docs/VALIDATION.md). The means are
+    not compared either: in this many rays both are heavy-tailed; the agreement is checked
+    above on the wide gap."""
     scene = fx.load_scene(str(INNER_ROOM))
     no_sensors = fx.Sensors(np.zeros((0, 3)), np.zeros((0, 3)))
-    sigma = {}
-    for guiding in (False, True):
-        sigmas = []
-        for seed in (1, 2, 3, 4):
+    x0, y0, x1, y1 = scene.region
+    for seed in (1, 2, 3, 4):
+        typical = {}
+        for guiding in (False, True):
             s = fx.Session(scene, sensors=no_sensors, emission="adaptive", seed=seed,
                            rays_per_pass=1 << 17, guiding=guiding)
             s.run(passes=60)
-            mean, error = region_estimate(s, scene.region)
-            print(f"guiding={guiding} seed {seed}: region {mean:.3f} ± {error:.3f} cd/m²")
-            sigmas.append(error)
-        sigma[guiding] = float(np.median(sigmas))
-    assert sigma[True] < 0.5 * sigma[False], sigma
+            lum = s.luminance()[y0:y1, x0:x1].astype(np.float64)
+            err = s.luminance_error()[y0:y1, x0:x1].astype(np.float64)
+            # A pixel no ray has reached yet is as noisy as can be.
+            relative = np.divide(err, lum, out=np.full_like(lum, np.inf), where=lum > 0)
+            typical[guiding] = float(np.median(relative))
+        print(f"seed {seed}: median pixel relative error {typical}")
+        assert typical[True] < 0.75 * typical[False], (seed, typical)
 
 
 def test_guided_colours_a_surface_does_not_reflect_stay_finite():

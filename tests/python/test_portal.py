@@ -15,7 +15,8 @@
   scene, everywhere on the wide-gap variant (see below), and on `two_windows` marked wrongly
   (inner pane only), where the missed light, bounced in the porch, is resolved in seconds.
 - A portal render of a scene without portal faces warns and is the uniform render, bit for bit.
-- On the committed inner room (ground 0.2), portal with alpha = 0.1 agrees with adaptive.
+- On the inner room with a lit ground (0.2, cut to 12 m), portal with alpha = 0.1 agrees with
+  adaptive.
 
 Statistics. Every comparison is |a - b| < 4 sqrt(sigma_a^2 + sigma_b^2), with sigma from
 session.illuminance_error() for sensors and sqrt(sum sigma_p^2) / n over luminance_error() for
@@ -104,6 +105,8 @@ def scene(key: str) -> fx.Scene:
         return fx.load_scene(str(SCENES / "inner_room" / "inner_room_gap.fenestra.json"))
     if key == "irwb":  # the wide-gap variant, black exterior, no ground
         return IR.build(exterior_reflectance=0.0, ground=0.0, gap=IR.WIDE_GAP)
+    if key == "irs":  # the committed 2 cm gap with its lit ground cut to 12 m
+        return IR.build(ground=IR.SMALL_GROUND)
     if key in ("irw", "irw_gap"):  # the test-only wide-gap variant (make_inner_room.py)
         return IR.build(gap_tags=key == "irw_gap", gap=IR.WIDE_GAP, ground=IR.SMALL_GROUND)
     raise KeyError(key)
@@ -165,7 +168,6 @@ RUNS = {
     "irwb portal0": ("irwb", "portal", 0.0, 64, 26),
     "irwb portal01": ("irwb", "portal", 0.1, 64, 27),
     "ir portal01": ("ir", "portal", 0.1, 192, 31),
-    "ir adaptive": ("ir", "adaptive", None, 384, 32),
     "ir uniform": ("ir", "uniform", None, 128, 33),
     "ir_gap portal0": ("ir_gap", "portal", 0.0, 64, 41),
     "ir_gap portal01": ("ir_gap", "portal", 0.1, 64, 42),
@@ -173,6 +175,9 @@ RUNS = {
     "irw_gap portal0": ("irw_gap", "portal", 0.0, 32, 52),
     "irw_gap portal01": ("irw_gap", "portal", 0.1, 256, 53),
     "irw uniform": ("irw", "uniform", None, 256, 54),
+    "irs portal01": ("irs", "portal", 0.1, 192, 61),
+    "irs adaptive": ("irs", "adaptive", None, 384, 62),
+    "irs uniform": ("irs", "uniform", None, 128, 63),
 }
 
 
@@ -581,14 +586,18 @@ def test_no_portal_faces_warns_and_renders_uniform_bit_for_bit(tags, alpha):
 
 
 # ---------------------------------------------------------------------------------------------
-# 5. committed inner_room (ground 0.2): portal alpha = 0.1 against adaptive
+# 5. inner_room with a lit ground (0.2): portal alpha = 0.1 against adaptive
 
 
-def test_committed_inner_room_portal_alpha01_agrees_with_adaptive():
-    """Both are unbiased for any marking: they agree on the region mean and all 8 sensors, and
-    adaptive agrees with uniform at the outer sensors. Both runs must resolve the inner room
-    (region < 45%, inner sensors < 8%) for the comparison to mean anything."""
-    p, a, u = run("ir portal01"), run("ir adaptive"), run("ir uniform")
+def test_lit_ground_inner_room_portal_alpha01_agrees_with_adaptive():
+    """Both are unbiased for any marking: on the committed 2 cm gap with its lit ground cut to
+    12 m, they agree on the region mean and all 8 sensors, and adaptive agrees with uniform at
+    the outer sensors. Both runs must resolve the inner room (region < 45%, inner sensors < 8%)
+    for the comparison to mean anything. With the committed 30 m ground the disk is 2.5x wider
+    and adaptive's inner sensors are heavy-tailed at 25 M rays: 4 of 8 seeds (two generators)
+    left one above 8%, up to 22%, so that comparison would hold at some seeds only. With the
+    12 m ground four seeds measured all read 1.2-3.8% (docs/VALIDATION.md)."""
+    p, a, u = run("irs portal01"), run("irs adaptive"), run("irs uniform")
     assert_agree(a, u, OUTER, region=False)
     for r in (p, a):
         assert_resolved(r, 0.45, 0.08)
