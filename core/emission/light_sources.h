@@ -8,7 +8,6 @@
 #include "math/distribution.h"
 #include "math/frame.h"
 #include "math/rng.h"
-#include "math/sampling.h"
 #include "scene/scene.h"
 
 namespace fenestra {
@@ -32,8 +31,8 @@ class LightSources {
     double disk_area() const { return kPi * disk_radius_ * disk_radius_; }
     // A point on that disk, placed outside the scene on the side the light comes from.
     // Inline: every daylight ray calls it.
-    Vec3 disk_point(Vec3 toward_source, Rng& rng) const {
-        const Vec3 d = sample_disk(rng) * disk_radius_;
+    Vec3 disk_point(Vec3 toward_source, Vec3 unit_disk_point) const {
+        const Vec3 d = unit_disk_point * disk_radius_;
         return scene_.center() + Frame(toward_source).to_world({d.x, d.y, 0}) +
                toward_source * (2 * disk_radius_);
     }

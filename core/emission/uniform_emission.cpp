@@ -1,5 +1,10 @@
 #include "emission/uniform_emission.h"
 
+#include <algorithm>
+#include <initializer_list>
+
+#include "math/sampling.h"
+
 namespace fenestra {
 
 UniformEmission::UniformEmission(const LightSources& sources)
@@ -29,39 +34,55 @@ EmittedRay UniformEmission::sample(Rng& rng) const {
 void UniformEmission::sample_batch(Rng& rng, EmittedRay* rays, int n) const {
     int count[3] = {0, 0, 0};
     for (int i = 0; i < n; ++i) ++count[static_cast<int>(source_for(rng.uniform()))];
-    int k = 0;
-    for (int source = 0; source < 3; ++source)
-        for (int i = 0; i < count[source]; ++i)
-            rays[k++] = sample_source(static_cast<Source>(source), rng);
+    for (Source source : {Source::Sky, Source::Sun})
+        for (int left = count[static_cast<int>(source)]; left > 0; left -= kBatch) {
+            const int m = std::min(left, kBatch);
+            sample_daylight(source, rng, rays, m);
+            rays += m;
+        }
+    for (int i = 0; i < count[2]; ++i)
+        *rays++ = sources_.sample_surface(rng, source_choice_.pmf(2));
 }
 
 EmittedRay UniformEmission::sample_source(Source source, Rng& rng) const {
     if (source == Source::Surface) return sources_.sample_surface(rng, source_choice_.pmf(2));
-    return sample_daylight(source, rng);
+    EmittedRay ray;
+    sample_daylight(source, rng, &ray, 1);
+    return ray;
 }
 
-// One named result and one return, so that the ray is built in place (a copy through the
-// stack stalled on store forwarding).
-EmittedRay UniformEmission::sample_daylight(Source source, Rng& rng) const {
-    EmittedRay ray;
-    ray.source = source;
-    Vec3 v;
+void UniformEmission::sample_daylight(Source source, Rng& rng, EmittedRay* rays, int n) const {
     if (source == Source::Sky) {
-        const int cell = static_cast<int>(sources_.sky_cells().sample(rng.uniform()));
-        const Sky::Direction d = sources_.sky()->sample_in_cell(cell, rng.uniform(), rng.uniform());
-        v = d.v;
-        ray.cell = static_cast<uint32_t>(cell);
-        ray.radiance = Rgb(d.luminance);
-        // g/p per unit projected area of the disk, times the disk's area.
-        ray.flux = Rgb(d.luminance * sources_.sky_cell_inverse_density(cell) * sky_flux_scale_);
+        int cells[kBatch];
+        double u[kBatch][2];
+        for (int i = 0; i < n; ++i) {
+            cells[i] = static_cast<int>(sources_.sky_cells().sample(rng.uniform()));
+            u[i][0] = rng.uniform();
+            u[i][1] = rng.uniform();
+        }
+        for (int i = 0; i < n; ++i) {
+            const int cell = cells[i];
+            const Sky::Direction d = sources_.sky()->sample_in_cell(cell, u[i][0], u[i][1]);
+            EmittedRay& ray = rays[i] = EmittedRay{};  // the caller's buffer holds old rays
+            ray.source = Source::Sky;
+            ray.cell = static_cast<uint32_t>(cell);
+            ray.radiance = Rgb(d.luminance);
+            // g/p per unit projected area of the disk, times the disk's area.
+            ray.flux = Rgb(d.luminance * sources_.sky_cell_inverse_density(cell) * sky_flux_scale_);
+            ray.direction = -d.v;
+        }
     } else {
-        v = sources_.sun()->sample(rng.uniform(), rng.uniform());
-        ray.radiance = Rgb(sun_luminance_);
-        ray.flux = Rgb(sun_flux_);
+        for (int i = 0; i < n; ++i) {
+            EmittedRay& ray = rays[i] = EmittedRay{};
+            ray.source = Source::Sun;
+            ray.radiance = Rgb(sun_luminance_);
+            ray.flux = Rgb(sun_flux_);
+            ray.direction = -sources_.sun()->sample(rng.uniform(), rng.uniform());
+        }
     }
-    ray.direction = -v;
-    ray.origin = sources_.disk_point(v, rng);
-    return ray;
+    Vec3 disk[kBatch];
+    sample_disk(rng, disk, n);
+    for (int i = 0; i < n; ++i) rays[i].origin = sources_.disk_point(-rays[i].direction, disk[i]);
 }
 
 double UniformEmission::density(const EmittedRay& ray) const {

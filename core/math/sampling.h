@@ -5,13 +5,21 @@
 
 namespace fenestra {
 
-// Uniform on the unit disk, by rejection from the square: no trigonometry on the hot path
-// (1.27 tries on average).
-inline Vec3 sample_disk(Rng& rng) {
-    for (;;) {
-        double a = 2 * rng.uniform() - 1, b = 2 * rng.uniform() - 1;
-        if (a * a + b * b < 1) return {a, b, 0};
+// n points uniform on the unit disk, by rejection from the square: no trigonometry on the hot
+// path (1.27 tries on average), and no branch per candidate (the rejected 21% mispredicted):
+// each candidate is written, and kept by moving past it.
+inline void sample_disk(Rng& rng, Vec3* points, int n) {
+    for (int k = 0; k < n;) {
+        const double a = 2 * rng.uniform() - 1, b = 2 * rng.uniform() - 1;
+        points[k] = {a, b, 0};
+        k += a * a + b * b < 1;
     }
+}
+
+inline Vec3 sample_disk(Rng& rng) {
+    Vec3 point;
+    sample_disk(rng, &point, 1);
+    return point;
 }
 
 // Cosine-weighted on the hemisphere around +z (density cos θ / π), by Malley's method.
