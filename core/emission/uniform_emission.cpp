@@ -72,12 +72,14 @@ void UniformEmission::sample_daylight(Source source, Rng& rng, EmittedRay* rays,
             ray.direction = -d.v;
         }
     } else {
+        Vec3 disc[kBatch];
+        sample_disk(rng, disc, n);
         for (int i = 0; i < n; ++i) {
             EmittedRay& ray = rays[i] = EmittedRay{};
             ray.source = Source::Sun;
             ray.radiance = Rgb(sun_luminance_);
             ray.flux = Rgb(sun_flux_);
-            ray.direction = -sources_.sun()->sample(rng.uniform(), rng.uniform());
+            ray.direction = -sources_.sun()->sample(disc[i]);
         }
     }
     Vec3 disk[kBatch];

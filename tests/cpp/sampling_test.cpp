@@ -1,5 +1,7 @@
 // Sampling building blocks: the alias table draws each bin with its probability and never an
 // empty one; sine and cosine in turns agree with libm; the sun disc is sampled uniformly.
+#include "math/sampling.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -52,28 +54,32 @@ TEST(Trig, SinCosTurnsMatchesLibm) {
     }
 }
 
-// Uniform in solid angle over the disc: cos θ from the sun's centre is uniform on
-// [cos α, 1], and the azimuth around it is uniform.
+// Uniform in solid angle over the disc, drawn from two uniforms and from a unit-disk point:
+// cos θ from the sun's centre is uniform on [cos α, 1], and the azimuth around it is uniform.
 TEST(Sun, SamplesItsDiscUniformly) {
     const Sun sun(35, 220, 70000, 5.0);
     const Frame f(sun.direction());
-    Rng rng(11, 2);
-    const int n = 200000, bins = 8;
-    std::vector<int> by_cos(bins), by_azimuth(bins);
-    for (int k = 0; k < n; ++k) {
-        const Vec3 v = sun.sample(rng.uniform(), rng.uniform());
-        ASSERT_NEAR(length(v), 1, 1e-12);
-        ASSERT_TRUE(sun.contains(v));
-        const Vec3 l = f.to_local(v);
-        const double c = (l.z - sun.cos_half_angle()) / (1 - sun.cos_half_angle());
-        ++by_cos[std::min(bins - 1, static_cast<int>(c * bins))];
-        const double a = std::atan2(l.y, l.x) / (2 * kPi) + 0.5;
-        ++by_azimuth[std::min(bins - 1, static_cast<int>(a * bins))];
-    }
-    const double mean = double(n) / bins, sigma = std::sqrt(mean);
-    for (int b = 0; b < bins; ++b) {
-        EXPECT_NEAR(by_cos[b], mean, 5 * sigma) << b;
-        EXPECT_NEAR(by_azimuth[b], mean, 5 * sigma) << b;
+    for (const bool from_disk_point : {false, true}) {
+        Rng rng(11, 2);
+        const int n = 200000, bins = 8;
+        std::vector<int> by_cos(bins), by_azimuth(bins);
+        for (int k = 0; k < n; ++k) {
+            const Vec3 v = from_disk_point ? sun.sample(sample_disk(rng))
+                                           : sun.sample(rng.uniform(), rng.uniform());
+            ASSERT_NEAR(length(v), 1, 1e-12);
+            ASSERT_TRUE(sun.contains(v));
+            const Vec3 l = f.to_local(v);
+            const double c = (l.z - sun.cos_half_angle()) / (1 - sun.cos_half_angle());
+            ++by_cos[std::min(bins - 1, static_cast<int>(c * bins))];
+            const double a = std::atan2(l.y, l.x) / (2 * kPi) + 0.5;
+            ++by_azimuth[std::min(bins - 1, static_cast<int>(a * bins))];
+        }
+        const double mean = double(n) / bins, sigma = std::sqrt(mean);
+        for (int b = 0; b < bins; ++b) {
+            EXPECT_NEAR(by_cos[b], mean, 5 * sigma) << b << " from_disk_point " << from_disk_point;
+            EXPECT_NEAR(by_azimuth[b], mean, 5 * sigma)
+                << b << " from_disk_point " << from_disk_point;
+        }
     }
 }
 
