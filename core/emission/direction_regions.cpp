@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "math/sampling.h"
+
 namespace fenestra {
 
 DirectionRegions::DirectionRegions(const LightSources& sources, int nt, int np)
@@ -46,7 +48,7 @@ int DirectionRegions::region_of(Source source, Vec3 v) const {
 DirectionRegions::Draw DirectionRegions::sample(int r, Rng& rng) const {
     if (r == sun_region_) {
         const Sun& sun = *sources_.sun();
-        return {sun.sample(rng.uniform(), rng.uniform()), sun.luminance(), -1};
+        return {sun.sample(sample_disk(rng)), sun.luminance(), -1};
     }
     const Region& region = regions_[r];
     const int c = region.sky_cells[region.cell_choice.sample(rng.uniform())];

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "emission/portal_sky_flux.h"
+#include "math/sampling.h"
 
 namespace fenestra {
 
@@ -68,7 +69,7 @@ PortalEmission::Proposal PortalEmission::propose_through_portals(Rng& rng) const
         ray.cell = static_cast<uint32_t>(cell);
         ray.radiance = Rgb(d.luminance);
     } else {
-        v = sources_.sun()->sample(rng.uniform(), rng.uniform());
+        v = sources_.sun()->sample(sample_disk(rng));
         ray.radiance = Rgb(sources_.sun()->luminance());
     }
     const double a_of_v = portals_.projected_area(v);
