@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import fenestra as fx
-from test_adaptive import assert_sessions_agree, region_estimate
+from test_adaptive import assert_sessions_agree
 from test_integrating_sphere import R, render_sphere
 from test_portal import IR
 
@@ -69,12 +69,12 @@ def test_guiding_lowers_the_error_behind_the_gap():
     leaves the region's typical pixel less noisy than unguided, in each of four seeds.
 
     The statistic is the median over the region's pixels of the relative error estimate (4-9%
-    of the pixels are still dark unguided, and count as infinitely noisy). Over
-    seeds 1-12 it read 0.63-0.73 unguided and 0.38-0.45 guided (per seed, a ratio of 0.51-0.65).
-    The region mean's error is not used: it is set by the few heaviest rays of a run, and its
-    ratio swings from 0.2 to 5 between sets of four seeds (docs/VALIDATION.md). The means are
-    not compared either: in this many rays both are heavy-tailed; the agreement is checked
-    above on the wide gap."""
+    of the pixels are still dark unguided, and count as infinitely noisy). Seeds 1-4 read
+    0.71-0.73 unguided and 0.38-0.43 guided (ratios 0.54-0.59); with PCG32, before the
+    generator changed, seeds 1-12 read ratios of 0.51-0.65. The region mean's error is not
+    used: it is set by the few heaviest rays of a run, and its ratio swings from 0.2 to 5
+    between sets of four seeds (docs/VALIDATION.md). The means are not compared either: in
+    this many rays both are heavy-tailed; the agreement is checked above on the wide gap."""
     scene = fx.load_scene(str(INNER_ROOM))
     no_sensors = fx.Sensors(np.zeros((0, 3)), np.zeros((0, 3)))
     x0, y0, x1, y1 = scene.region

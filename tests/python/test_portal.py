@@ -596,7 +596,8 @@ def test_lit_ground_inner_room_portal_alpha01_agrees_with_adaptive():
     for the comparison to mean anything. With the committed 30 m ground the disk is 2.5x wider
     and adaptive's inner sensors are heavy-tailed at 25 M rays: 4 of 8 seeds (two generators)
     left one above 8%, up to 22%, so that comparison would hold at some seeds only. With the
-    12 m ground four seeds measured all read 1.2-3.8% (docs/VALIDATION.md)."""
+    12 m ground the test's seeds read 1.1-2.5%, and five seed pairs with PCG32 1.2-6.3%
+    (docs/VALIDATION.md)."""
     p, a, u = run("irs portal01"), run("irs adaptive"), run("irs uniform")
     assert_agree(a, u, OUTER, region=False)
     for r in (p, a):
