@@ -163,6 +163,13 @@ bool Session::run_pass(const std::function<bool()>& stop) {
                         tracer_.first_hits(batch.data(), m, first_hits.data());
                         for (int k = 0; k < m; ++k) {
                             const EmittedRay& ray = batch[k];
+                            // Most daylight rays leave the scene at once (or were rejected):
+                            // they add nothing and draw nothing, so tracing them is skipped.
+                            if (ray.source != Source::Surface &&
+                                (ray.flux.is_black() || !first_hits[k].found)) {
+                                if (learns) feedback.push_back({ray.cell, ray.part, 0.0});
+                                continue;
+                            }
                             tracer_.trace(ray, rng, scratch, &first_hits[k]);
                             const uint64_t useful_before = tally.useful;
                             const double sum_sq =

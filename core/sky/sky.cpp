@@ -95,7 +95,11 @@ Sky::Sky(std::vector<double> theta_deg, std::vector<double> phi_deg, std::vector
         cos_theta_.push_back(std::cos(theta_.back()));
         sin_theta_.push_back(std::sin(theta_.back()));
     }
-    for (double p : phi_deg_) phi_.push_back(radians(p));
+    for (double p : phi_deg_) {
+        phi_.push_back(radians(p));
+        sin_phi_.push_back(std::sin(phi_.back()));
+        cos_phi_.push_back(std::cos(phi_.back()));
+    }
     for (std::size_t i = 0; i + 1 < theta_.size(); ++i)
         inv_theta_width_.push_back(1 / (theta_[i + 1] - theta_[i]));
     auto even_step = [](const std::vector<double>& nodes, double end) {
@@ -251,8 +255,19 @@ Sky::Direction Sky::sample_in_cell(int cell, double u1, double u2) const {
     const double c0 = cos_theta_[i], c1 = cos_theta_[i + 1];
     const double ct = c0 + (c1 - c0) * u1;
     const double st = std::sqrt(std::max(0.0, 1 - ct * ct));
-    const double p = phi_[j] + (phi_end(j) - phi_[j]) * u2;
-    const SinCos sc = sincos_turns(p * (1 / kTwoPi));
+    const double width = phi_end(j) - phi_[j], offset = width * u2;
+    SinCos sc;
+    if (width <= kSeriesCellWidth) {
+        // sin and cos of phi_j + offset by angle addition, the offset's by series to x⁷ and
+        // x⁸ (within 1e-17 below kSeriesCellWidth): about half the work of sincos_turns.
+        const double x2 = offset * offset;
+        const double s = offset * (1 + x2 * (-1.0 / 6 + x2 * (1.0 / 120 + x2 * (-1.0 / 5040))));
+        const double c =
+            1 + x2 * (-1.0 / 2 + x2 * (1.0 / 24 + x2 * (-1.0 / 720 + x2 * (1.0 / 40320))));
+        sc = {sin_phi_[j] * c + cos_phi_[j] * s, cos_phi_[j] * c - sin_phi_[j] * s};
+    } else {
+        sc = sincos_turns((phi_[j] + offset) * (1 / kTwoPi));
+    }
     // Bilinear as bilinear_in_cell, with the azimuth fraction known to be u2.
     const double ft = std::clamp(angle_past_row(i, ct, st) * inv_theta_width_[i], 0.0, 1.0);
     const double a = l00 * (1 - u2) + l01 * u2, b = l10 * (1 - u2) + l11 * u2;

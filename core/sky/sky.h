@@ -77,12 +77,14 @@ class Sky {
     int phi_index(double phi) const;
     // θ − θ_i for a direction in row i, from its cos θ and sin θ.
     double angle_past_row(int i, double cos_theta, double sin_theta) const;
-    static constexpr double kSeriesRowWidth = 0.05;  // radians
+    static constexpr double kSeriesRowWidth = 0.05;   // radians
+    static constexpr double kSeriesCellWidth = 0.05;  // radians, in azimuth
     void scale(double factor);
 
     std::vector<double> theta_deg_, phi_deg_, values_;
     std::vector<double> theta_, phi_;            // radians
     std::vector<double> cos_theta_, sin_theta_;  // of theta_
+    std::vector<double> sin_phi_, cos_phi_;      // of phi_
     std::vector<double> inv_theta_width_;        // 1 / (theta_[i+1] - theta_[i])
     // Grid steps when the nodes are evenly spaced (as CIE tables are), else 0: then a cell is
     // found by division instead of a search.

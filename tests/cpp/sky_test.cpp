@@ -122,7 +122,7 @@ TEST(Sky, TableInterpolates) {
 }
 
 // A draw inside a cell carries the luminance the table gives its direction: on fine rows
-// (the series for θ - θ_i) and on coarse ones (acos).
+// (the series for θ - θ_i and φ - φ_j) and on coarse ones (acos, sincos_turns).
 TEST(Sky, DrawInCellCarriesTheTableLuminance) {
     const Sky fine = Sky::cie(12, 35, 235, 15000, 0);
     const Sky coarse = Sky::table({0, 30, 60, 90}, {0, 120, 240},
@@ -144,6 +144,16 @@ TEST(Sky, DrawInCellCarriesTheTableLuminance) {
             const Sky::Direction d = sky->sample_in_cell(cell, u1, u2);
             ASSERT_EQ(sky->cell_of(d.v), cell);
             ASSERT_NEAR(d.luminance, sky->luminance(d.v), tolerance * sky->luminance(d.v))
+                << "cell " << cell;
+            // The direction (u1, u2) name, to rounding: uniform in cos θ and in φ over the cell.
+            const int i = cell / sky->phi_cells(), j = cell % sky->phi_cells();
+            const double c0 = std::cos(radians(sky->theta_deg()[i])),
+                         c1 = std::cos(radians(sky->theta_deg()[i + 1]));
+            const double p0 = radians(sky->phi_deg()[j]),
+                         p1 = j + 1 < sky->phi_cells() ? radians(sky->phi_deg()[j + 1]) : 2 * kPi;
+            const double ct = c0 + (c1 - c0) * u1, st = std::sqrt(1 - ct * ct),
+                         p = p0 + (p1 - p0) * u2;
+            ASSERT_LT(length(d.v - Vec3{st * std::sin(p), st * std::cos(p), ct}), 1e-15)
                 << "cell " << cell;
         }
     }
