@@ -63,24 +63,34 @@ void UniformEmission::sample_daylight(Source source, Rng& rng, EmittedRay* rays,
         for (int i = 0; i < n; ++i) {
             const int cell = cells[i];
             const Sky::Direction d = sources_.sky()->sample_in_cell(cell, u[i][0], u[i][1]);
-            EmittedRay& ray = rays[i] = EmittedRay{};  // the caller's buffer holds old rays
-            ray.source = Source::Sky;
-            ray.cell = static_cast<uint32_t>(cell);
-            ray.radiance = Rgb(d.luminance);
             // g/p per unit projected area of the disk, times the disk's area.
-            ray.flux = Rgb(d.luminance * sources_.sky_cell_inverse_density(cell) * sky_flux_scale_);
-            ray.direction = -d.v;
+            const double flux =
+                d.luminance * sources_.sky_cell_inverse_density(cell) * sky_flux_scale_;
+            // Every field written (the caller's buffer holds old rays), the origin below: not
+            // `EmittedRay{}` and then the fields, whose zeroing was a sixth of this function.
+            rays[i] = {{},
+                       -d.v,
+                       Rgb(flux),
+                       Rgb(d.luminance),
+                       Source::Sky,
+                       0,
+                       0,
+                       static_cast<uint32_t>(cell),
+                       0};
         }
     } else {
         Vec3 disc[kBatch];
         sample_disk(rng, disc, n);
-        for (int i = 0; i < n; ++i) {
-            EmittedRay& ray = rays[i] = EmittedRay{};
-            ray.source = Source::Sun;
-            ray.radiance = Rgb(sun_luminance_);
-            ray.flux = Rgb(sun_flux_);
-            ray.direction = -sources_.sun()->sample(disc[i]);
-        }
+        for (int i = 0; i < n; ++i)
+            rays[i] = {{},
+                       -sources_.sun()->sample(disc[i]),
+                       Rgb(sun_flux_),
+                       Rgb(sun_luminance_),
+                       Source::Sun,
+                       0,
+                       0,
+                       0,
+                       0};
     }
     Vec3 disk[kBatch];
     sample_disk(rng, disk, n);
