@@ -20,6 +20,20 @@ constexpr int kStopCheckInterval = 64;
 // `uniform` all carry about the same, so only a mixture's heavy rays split.
 constexpr double kSplitAboveMedian = 4;
 
+// Chunks per thread, so that the others take over the rest of a pass when the host holds one
+// thread back (with a chunk per thread, the pass waited for it: 5% slower beside another
+// process on a 2-core machine). Each chunk keeps a film-sized tally, so a large film gets
+// fewer, down to one per thread, within kChunkTallyBudget.
+constexpr int kChunksPerThread = 4;
+constexpr std::size_t kChunkTallyBudget = std::size_t{256} << 20;
+
+int chunk_count(int threads, std::size_t pixels, std::size_t sensors) {
+    const std::size_t tally_bytes = sizeof(double) * (5 * pixels + 2 * sensors) + 1;
+    const std::size_t affordable = kChunkTallyBudget / tally_bytes;
+    return static_cast<int>(std::max<std::size_t>(
+        threads, std::min<std::size_t>(kChunksPerThread * threads, affordable)));
+}
+
 Receivers make_receivers(const Scene& scene, std::optional<Camera> camera,
                          std::optional<Sensors> sensors) {
     Receivers r;
@@ -67,7 +81,7 @@ Session::Session(const SceneDesc& scene, std::optional<Camera> camera,
     if (sources_.total_flux() <= 0)
         warnings_.push_back("scene has no light: no sky, no sun and no emitting surface");
     const std::size_t pixels = receivers_.pixel_count(), sensors_n = receivers_.sensors.size();
-    const int chunks = arena_.max_concurrency();
+    const int chunks = chunk_count(arena_.max_concurrency(), pixels, sensors_n);
     chunk_tallies_.assign(chunks, Tally(pixels, sensors_n));
     chunk_scratch_.assign(chunks, RayScratch(sensors_n, options_.guiding));
     chunk_guide_records_.resize(chunks);
@@ -377,7 +391,7 @@ SessionStats Session::stats() const {
     s.rays_per_second = s.seconds > 0 ? rays_ / s.seconds : 0.0;
     uint64_t useful = forward_.useful;
     s.useful_fraction = rays_ ? static_cast<double>(useful) / rays_ : 0.0;
-    s.threads = static_cast<int>(chunk_tallies_.size());
+    s.threads = arena_.max_concurrency();
     s.emission = strategy_->name();
     s.useful_fraction_per_pass = useful_per_pass_;
     s.warnings = warnings_;

@@ -167,7 +167,10 @@ RUNS = {
     "irwb uniform": ("irwb", "uniform", None, 512, 25),
     "irwb portal0": ("irwb", "portal", 0.0, 64, 26),
     "irwb portal01": ("irwb", "portal", 0.1, 64, 27),
-    "ir portal01": ("ir", "portal", 0.1, 192, 31),
+    # The right marking's answer for the wrong-marking tests, which ask it < 8% at the inner
+    # sensors: at 192 passes its heavy tail broke that at 2 of 6 seeds (15%, 13%); at 576 the
+    # six read 2.1-6.0%.
+    "ir portal01": ("ir", "portal", 0.1, 576, 31),
     "ir uniform": ("ir", "uniform", None, 128, 33),
     "ir_gap portal0": ("ir_gap", "portal", 0.0, 64, 41),
     "ir_gap portal01": ("ir_gap", "portal", 0.1, 64, 42),
