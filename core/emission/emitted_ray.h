@@ -8,6 +8,8 @@ namespace fenestra {
 enum class Source : uint8_t { Sky, Sun, Surface };
 
 // One forward ray as an emission strategy draws it.
+// Built field by field in order by UniformEmission::sample_daylight: keep it in step when the
+// fields change.
 struct EmittedRay {
     Vec3 origin, direction;
     // g/p: the source's radiance over the density the ray was drawn with (in projected area

@@ -21,9 +21,10 @@ constexpr int kStopCheckInterval = 64;
 constexpr double kSplitAboveMedian = 4;
 
 // Chunks per thread, so that the others take over the rest of a pass when the host holds one
-// thread back (with a chunk per thread, the pass waited for it: 5% slower beside another
+// thread back (with a chunk per thread, the pass waited for it: 4% slower beside another
 // process on a 2-core machine). Each chunk keeps a film-sized tally, so a large film gets
-// fewer, down to one per thread, within kChunkTallyBudget.
+// fewer, to stay within kChunkTallyBudget where one per thread allows it (the estimate leaves
+// out the tally's touched list, at most a tenth more).
 constexpr int kChunksPerThread = 4;
 constexpr std::size_t kChunkTallyBudget = std::size_t{256} << 20;
 
@@ -80,15 +81,7 @@ Session::Session(const SceneDesc& scene, std::optional<Camera> camera,
     warnings_ = desc_.warnings;
     if (sources_.total_flux() <= 0)
         warnings_.push_back("scene has no light: no sky, no sun and no emitting surface");
-    const std::size_t pixels = receivers_.pixel_count(), sensors_n = receivers_.sensors.size();
-    const int chunks = chunk_count(arena_.max_concurrency(), pixels, sensors_n);
-    chunk_tallies_.assign(chunks, Tally(pixels, sensors_n));
-    chunk_scratch_.assign(chunks, RayScratch(sensors_n, options_.guiding));
-    chunk_guide_records_.resize(chunks);
-    chunk_feedback_.resize(chunks);
-    chunk_useful_flux_.resize(chunks);
-    direct_stage_ = forward_ = direct_ = Tally(pixels, sensors_n);
-    direct_rows_.assign(height(), {});
+    reset_results();
 }
 
 Session::~Session() = default;
@@ -97,8 +90,19 @@ void Session::restart(std::optional<Camera> camera) {
     std::lock_guard<std::mutex> lock(results_mutex_);
     if (run_start_) throw std::logic_error("restart() while run() is under way: cancel it first");
     if (camera) receivers_.camera = std::move(camera);
+    reset_results();
+}
+
+// The chunks too: their count follows the film's size, and a restarted session must repeat a
+// fresh one.
+void Session::reset_results() {
     const std::size_t pixels = receivers_.pixel_count(), sensors_n = receivers_.sensors.size();
-    for (Tally& t : chunk_tallies_) t = Tally(pixels, sensors_n);
+    const int chunks = chunk_count(arena_.max_concurrency(), pixels, sensors_n);
+    chunk_tallies_.assign(chunks, Tally(pixels, sensors_n));
+    chunk_scratch_.assign(chunks, RayScratch(sensors_n, options_.guiding));
+    chunk_guide_records_.assign(chunks, {});
+    chunk_feedback_.assign(chunks, {});
+    chunk_useful_flux_.assign(chunks, {});
     direct_stage_ = forward_ = direct_ = Tally(pixels, sensors_n);
     direct_rows_.assign(height(), {});
     feedback_weights_ = FeedbackWeights(pixels, sensors_n);

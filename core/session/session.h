@@ -82,6 +82,8 @@ class Session {
 
   private:
     bool run_pass(const std::function<bool()>& stop);
+    // Empty sums and chunks sized for the current receivers.
+    void reset_results();
     // The flux above which paths split (LightTracer::set_split_flux), from the last pass.
     void update_split_flux();
     // The current estimates; the caller holds results_mutex_.

@@ -136,8 +136,14 @@ TEST(Sky, DrawInCellCarriesTheTableLuminance) {
         steep.insert(steep.end(), {i % 2 ? 1000.0 : 1.0, i % 2 ? 1000.0 : 1.0});
     }
     const Sky edge = Sky::table(theta, {0, 180}, steep);
+    // Columns of 2.8°, just under the azimuth series' limit.
+    std::vector<double> phi, around;
+    for (int j = 0; j < 128; ++j) phi.push_back(360.0 * j / 128);
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 128; ++j) around.push_back(j % 2 ? 1000.0 : 1.0 + i);
+    const Sky edge_phi = Sky::table({0, 45, 90}, phi, around);
     for (const auto& [sky, tolerance] :
-         {std::pair{&fine, 1e-12}, {&coarse, 1e-12}, {&edge, 1e-11}}) {
+         {std::pair{&fine, 1e-12}, {&coarse, 1e-12}, {&edge, 1e-11}, {&edge_phi, 1e-11}}) {
         for (int k = 0; k < 20000; ++k) {
             const int cell = (k * 7919) % sky->cell_count();
             const double u1 = (k % 101 + 0.5) / 101, u2 = (k % 97 + 0.5) / 97;

@@ -33,7 +33,8 @@ What CI time cannot resolve (measured, 2 cores):
   covers only the building: 100 M uniform rays, about 20 s, bring the inner sensors to ~10% and
   the region to ~20%. On the committed scene, uniform is compared at the outer sensors only.
 - portal in the inner room: 12.6 M rays leave the region mean at 12-13% and the inner sensors
-  at 5-8%, and that is what the inner-room comparisons below can say.
+  at 5-8%, and that is what the inner-room comparisons below can say (the right marking's
+  own run, 37.7 M rays: the region ~5%, the inner sensors 2-6%).
 - adaptive in the inner room has much heavier tails (measured on the geometry before the
   doorway moved north): per-pass kurtosis up to ~800 at the inner sensors over 67 M rays. Most
   runs read 10-25% low with a 2-5% error estimate and a few carry a rare ray of large weight
@@ -153,7 +154,8 @@ class Run:
 
 
 # The runs, each rendered once per module and shared by the tests (seed, passes). Passes are
-# sized for the whole file to take about 3 minutes on 2 shared cores (4 with the slowest runs).
+# sized for the whole file to take about 3 minutes on 2 shared cores (4 with the slowest runs;
+# the right marking's 576 passes add ~35 s).
 RUNS = {
     "tw_black uniform": ("tw_black", "uniform", None, 256, 11),
     "tw_black portal0": ("tw_black", "portal", 0.0, 64, 12),
@@ -442,7 +444,7 @@ def test_wrong_marking_alpha0_reads_far_too_dark():
     What the gap marking does emit is the daylight that crosses the slot first: the sun on
     its dark lining and the low sky seen through the window (make_inner_room.py); the rest has
     bounced in the outer room, as in the article (5.7x). The region mean (the right answer's is
-    known to ~13% in CI time) is below a third by more than 4 sigma as well."""
+    known to ~5% in CI time) is below a third by more than 4 sigma as well."""
     g, c = run("ir_gap portal0"), _correct()
     assert g.rel(INNER).max() < 0.03 and c.rel(INNER).max() < 0.08
     ratios = g.E / c.E
