@@ -24,9 +24,11 @@ constexpr double kSplitAboveMedian = 4;
 // thread back (with a chunk per thread, the pass waited for it: 4% slower beside another
 // process on a 2-core machine). Each chunk keeps a film-sized tally, so a large film gets
 // fewer, to stay within kChunkTallyBudget where one per thread allows it (the estimate leaves
-// out the tally's touched list, at most a tenth more).
+// out the tally's touched list, at most a tenth more): on 2 threads a film of 560 k pixels or
+// more keeps one per thread, as before, rather than four times the memory and the time to
+// clear it at every restart.
 constexpr int kChunksPerThread = 4;
-constexpr std::size_t kChunkTallyBudget = std::size_t{256} << 20;
+constexpr std::size_t kChunkTallyBudget = std::size_t{64} << 20;
 
 int chunk_count(int threads, std::size_t pixels, std::size_t sensors) {
     const std::size_t tally_bytes = sizeof(double) * (5 * pixels + 2 * sensors) + 1;

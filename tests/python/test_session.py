@@ -16,7 +16,7 @@ SCENE = ROOT / "scenes/daylit_room/daylit_room.fenestra.json"
 @pytest.mark.parametrize("first_width, first_height", [(None, None), (1280, 720)])
 def test_restart_with_a_new_camera_equals_a_fresh_session(first_width, first_height):
     """Same seed and threads: a restarted session repeats a fresh one bit for bit. Also from
-    a film so large that it had fewer chunks (7 instead of 8 on 2 threads): restart sizes them
+    a film so large that it had fewer chunks (2 instead of 8 on 2 threads): restart sizes them
     anew."""
     scene = fx.load_scene(str(SCENE))
     other = fx.Camera((1.0, 3.5, 1.5), (4.0, 0.0, 1.0), fov=60, width=48, height=36)
