@@ -1,6 +1,9 @@
 """Engine forward-ray throughput against raw Embree on the rays the engine traced.
 
-Runs build/bench/bench_ray_throughput on each scene and writes the ratio to
+Runs build/bench/bench_ray_throughput on each scene twice: as a session of --passes passes
+that gathers direct light in each (the direct stage's camera rays are traced as packets, which
+raw Embree replays one by one), and with direct light in the first pass only, which leaves the
+forward rays alone (a render's passes after the 64th). Writes the ratios to
 docs/PERFORMANCE.md. Target (issue 2): the engine's rays per second >= 60% of raw Embree's.
 """
 from __future__ import annotations
@@ -46,11 +49,15 @@ def main() -> None:
     scenes = args.scenes or [*SCENES, furnished_room()]
     binary = ROOT / "build" / "bench" / "bench_ray_throughput"
     rows = []
-    for scene in scenes:
-        out = subprocess.run([str(binary), str(ROOT / scene), str(args.threads), str(args.passes)],
+    rays_per_pass = 1 << 17  # the binary's default
+    runs = [(scene, direct_passes) for scene in scenes for direct_passes in (args.passes, 1)]
+    for scene, direct_passes in runs:
+        out = subprocess.run([str(binary), str(ROOT / scene), str(args.threads), str(args.passes),
+                              str(rays_per_pass), str(direct_passes)],
                              check=True, capture_output=True, text=True).stdout
         r = json.loads(out)
-        rows.append(f"| `{scene}` | {r['threads']} | {r['rays_emitted']:,} | {r['rays_traced']:,} "
+        direct = "every pass" if direct_passes == args.passes else "first pass only"
+        rows.append(f"| `{scene}` | {direct} | {r['threads']} | {r['rays_emitted']:,} | {r['rays_traced']:,} "
                     f"| {r['engine_rays_per_second'] / 1e6:.2f} M/s | {r['raw_rays_per_second'] / 1e6:.2f} M/s "
                     f"| **{r['ratio']:.0%}** | {statistics.median(r['pair_ratios']):.0%} "
                     f"| {min(r['pair_ratios']):.0%}–{max(r['pair_ratios']):.0%} |")
@@ -58,20 +65,25 @@ def main() -> None:
     update_section("ray_throughput", "\n".join([
         "## Forward-ray throughput against raw Embree",
         "",
-        "Every ray a session traced in its passes (forward segments, shadow rays to camera and",
-        "sensors, camera and sensor rays for direct light) is recorded, then replayed alone",
+        f"Every ray a session of {args.passes} passes traced (forward segments, shadow rays to camera",
+        "and sensors, camera and sensor rays for direct light) is recorded, then replayed alone",
         "through `rtcIntersect1` / `rtcOccluded1` on a task arena of the same size. Each figure",
         "is the best of 9 runs; engine and raw runs alternate, so both meet the same load from",
-        "other work on the machine. Target: the engine at least 60% of raw Embree. The daylit",
+        "other work on the machine. Target: the engine at least 60% of raw Embree.",
+        "Each scene runs twice. With direct light in every pass (a session's first 64 passes),",
+        "about 30% of the rays are the direct stage's camera rays, which the engine traces as",
+        "coherent packets of 16 and the replay one by one. With direct light in the first pass",
+        "only (a render's later passes), the forward rays are left alone: that is the forward",
+        "rays' own throughput. The daylit",
         "room has 44 triangles, so Embree's traversal is nearly free and the engine's per-ray",
         "sampling and connection work dominate; the furnished room (~205k triangles) is closer",
         "to a real model. The last two columns are the median and the range of the ratio within",
         "single engine-raw pairs: how much the machine's load moved it during the run (the same",
         "binary reads 52-67% from one run to the next in the machine's spells).",
         "",
-        "| scene | threads | rays emitted | rays traced | engine | raw Embree | engine / raw "
-        "| median pair | pairs |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| scene | direct light | threads | rays emitted | rays traced | engine | raw Embree "
+        "| engine / raw | median pair | pairs |",
+        "|---|---|---|---|---|---|---|---|---|---|",
         *rows,
     ]))
 
