@@ -17,6 +17,8 @@ AdaptiveEmission::AdaptiveEmission(const LightSources& sources, double defensive
                                    LearnedDensity::Settings settings)
     : sources_(sources),
       base_(sources),
+      // Grown by 1e-4 R: its corners stay inside the disk (radius 1.001 R around the centre).
+      silhouette_(sources.scene().lo(), sources.scene().hi(), 1e-4 * sources.scene().radius()),
       defensive_(defensive),
       regions_(sources, kThetaRegions, kPhiRegions),
       learned_(region_weights(regions_), settings) {}
@@ -26,6 +28,15 @@ std::pair<double, double> AdaptiveEmission::square_point(const EmittedRay& ray) 
     const Vec3 offset = ray.origin - sources_.scene().center();
     const double inv = 1.0 / sources_.disk_radius();
     return {dot(offset, frame.s) * inv, dot(offset, frame.t) * inv};
+}
+
+double AdaptiveEmission::defensive_density(const EmittedRay& ray) const {
+    const Vec3 v = -ray.direction;
+    return silhouette_.meets(ray.origin, v) ? defensive_density(v, base_.density(ray)) : 0.0;
+}
+
+double AdaptiveEmission::defensive_density(Vec3 v, double uniform_density) const {
+    return uniform_density * sources_.disk_area() / silhouette_.area(v);
 }
 
 double AdaptiveEmission::mixture(double base, int region, uint32_t leaf, double direction) const {
@@ -41,12 +52,14 @@ double AdaptiveEmission::mixture(double base, int region, uint32_t leaf, double 
 }
 
 double AdaptiveEmission::density(const EmittedRay& ray) const {
-    if (!learned_.learned() || ray.source == Source::Surface) return base_.density(ray);
+    if (ray.source == Source::Surface) return base_.density(ray);
+    const double defensive = defensive_density(ray);
+    if (!learned_.learned()) return defensive;
     const Vec3 v = -ray.direction;
     const int r = regions_.region_of(ray.source, v);
-    if (r < 0) return mixture(base_.density(ray), r, LearnedDensity::kNoLeaf, 0.0);
+    if (r < 0) return mixture(defensive, r, LearnedDensity::kNoLeaf, 0.0);
     const auto [x, y] = square_point(ray);
-    return mixture(base_.density(ray), r, learned_.leaf(r, x, y), regions_.density(r, v));
+    return mixture(defensive, r, learned_.leaf(r, x, y), regions_.density(r, v));
 }
 
 // What density() would look up, each part knows from its own draw: the base its sky cell,
@@ -70,27 +83,30 @@ AdaptiveEmission::Drawn AdaptiveEmission::draw(Rng& rng) const {
         ray.direction = -dir.v;
         ray.cell = d.leaf;
         region = d.bin;
-        // The square's corners lie outside the base's disk.
-        base = d.x * d.x + d.y * d.y <= 1 ? base_.daylight_density(ray.source, dir.sky_cell) : 0.0;
+        base = silhouette_.meets(ray.origin, dir.v)
+                   ? defensive_density(dir.v, base_.daylight_density(ray.source, dir.sky_cell))
+                   : 0.0;
         direction = regions_.density_in(region, dir.luminance);
     } else {
-        if (!learned_.learned())
-            ray = base_.sample(rng);
-        else
-            ray = base_.sample_source(u >= p_sky + p_sun ? Source::Surface
-                                      : u < p_sky        ? Source::Sky
-                                                         : Source::Sun,
-                                      rng);
+        ray = base_.sample_source(u >= p_sky + p_sun ? Source::Surface
+                                  : u < p_sky        ? Source::Sky
+                                                     : Source::Sun,
+                                  rng);
         if (ray.source == Source::Surface) {
             ray.cell = LearnedDensity::kNoLeaf;
             return {ray, base_.density(ray)};
         }
+        // `uniform`'s direction, its origin moved onto the silhouette, in the disk's plane.
+        const Vec3 v = -ray.direction;
+        const double u0 = rng.uniform(), u1 = rng.uniform(), u2 = rng.uniform();
+        const Vec3 p = silhouette_.sample(v, u0, u1, u2);
+        ray.origin = p + v * (2 * sources_.disk_radius() - dot(p - sources_.scene().center(), v));
         const int sky_cell = static_cast<int>(ray.cell);
         region = ray.source == Source::Sun ? regions_.sun_region()
                                            : regions_.region_of_sky_cell(sky_cell);
         const auto [x, y] = square_point(ray);
         ray.cell = learned_.leaf(region, x, y);
-        base = base_.daylight_density(ray.source, sky_cell);
+        base = defensive_density(v, base_.daylight_density(ray.source, sky_cell));
         direction = regions_.density_in(region, ray.radiance.luminance());
     }
     return {ray, mixture(base, region, ray.cell, direction)};

@@ -1,12 +1,14 @@
 #pragma once
 // `adaptive`: Algorithm 2 of METHOD.md. Learns Q(x, v) = <Σ_P A_P²> over ray origin x and
 // direction v while rendering and emits daylight with density (7), p* ∝ g sqrt(Q) (made
-// robust as LearnedDensity explains), mixed with `uniform` by a defensive fraction. A bin is a
+// robust as LearnedDensity explains), mixed by a defensive fraction with an unguided density
+// (`uniform`'s directions, origins over the scene box's silhouette: BoxSilhouette). A bin is a
 // direction region (30° x 45° of sky, or the sun); within it, positions across the direction on the
 // disk's square are a quadtree. Regions are coarse on purpose: a window straddling leaves of a
 // finer region is learned from too few rays, and the leaves that have not yet seen its rare light
 // leave it to a few defensive rays with large weights (measured on `house`: 10° regions were worse
 // than `uniform` at equal time, 30° x 45° about 2x better in RMS).
+#include "emission/box_silhouette.h"
 #include "emission/direction_regions.h"
 #include "emission/emission_strategy.h"
 #include "emission/learned_density.h"
@@ -43,12 +45,18 @@ class AdaptiveEmission : public EmissionStrategy {
   private:
     // Position of a daylight ray across its direction, in the square [-1, 1]² of the disk.
     std::pair<double, double> square_point(const EmittedRay& ray) const;
-    // The density (per projected area x solid angle) from the base's density of the ray and
+    // The defensive share's density of a daylight ray: `uniform`'s directions, with origins
+    // uniform over the silhouette of the scene's box instead of the disk (0 off it).
+    double defensive_density(const EmittedRay& ray) const;
+    // The same for a ray whose line is known to meet the box, from its density under `uniform`.
+    double defensive_density(Vec3 toward_source, double uniform_density) const;
+    // The density (per projected area x solid angle) from the defensive density of the ray and
     // where the learned part would draw it: region (-1: nowhere), leaf, p(v | region).
     double mixture(double base, int region, uint32_t leaf, double direction) const;
 
     const LightSources& sources_;
     UniformEmission base_;
+    BoxSilhouette silhouette_;
     double defensive_;
     DirectionRegions regions_;
     LearnedDensity learned_;

@@ -32,7 +32,9 @@ class FenestraRenderSettings(bpy.types.PropertyGroup):
                     "strategy's default: portal 0.1, adaptive 0.5, portal+adaptive 0.2)")
     defensive: FloatProperty(name="Fraction", min=0.0, max=1.0, default=0.1, subtype="FACTOR",
                              description="Fraction of rays from the fallback strategy: uniform "
-                                         "for portal and adaptive, portal for portal+adaptive")
+                                         "for portal, unguided (uniform's directions over the "
+                                         "scene's bounding box) for adaptive, portal for "
+                                         "portal+adaptive")
     guiding: BoolProperty(
         name="Guide Bounces", default=False,
         description="Learn where diffuse bounces should go, so light that reaches the view "

@@ -1,0 +1,61 @@
+#include "emission/box_silhouette.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace fenestra {
+namespace {
+
+double axis(Vec3 v, int i) {
+    return i == 0 ? v.x : i == 1 ? v.y : v.z;
+}
+
+}  // namespace
+
+BoxSilhouette::BoxSilhouette(Vec3 lo, Vec3 hi, double margin)
+    : lo_(lo - Vec3{margin, margin, margin}), hi_(hi + Vec3{margin, margin, margin}) {
+    const Vec3 e = hi_ - lo_;
+    face_area_[0] = e.y * e.z;
+    face_area_[1] = e.x * e.z;
+    face_area_[2] = e.x * e.y;
+    slack_ = 1e-9 * (e.x + e.y + e.z);
+}
+
+double BoxSilhouette::area(Vec3 v) const {
+    return std::abs(v.x) * face_area_[0] + std::abs(v.y) * face_area_[1] +
+           std::abs(v.z) * face_area_[2];
+}
+
+Vec3 BoxSilhouette::sample(Vec3 v, double u0, double u1, double u2) const {
+    const double ax = std::abs(v.x) * face_area_[0], ay = std::abs(v.y) * face_area_[1];
+    const double pick = u0 * (ax + ay + std::abs(v.z) * face_area_[2]);
+    const int face = pick < ax ? 0 : pick < ax + ay ? 1 : 2;
+    // The face turned toward the source, and the two axes across it.
+    const int a = (face + 1) % 3, b = (face + 2) % 3;
+    double p[3];
+    p[face] = axis(v, face) > 0 ? axis(hi_, face) : axis(lo_, face);
+    p[a] = axis(lo_, a) + u1 * (axis(hi_, a) - axis(lo_, a));
+    p[b] = axis(lo_, b) + u2 * (axis(hi_, b) - axis(lo_, b));
+    return {p[0], p[1], p[2]};
+}
+
+bool BoxSilhouette::meets(Vec3 point, Vec3 v) const {
+    // Slabs: the line's parameter range inside each, intersected.
+    double enter = -std::numeric_limits<double>::infinity();
+    double leave = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < 3; ++i) {
+        const double o = axis(point, i), d = axis(v, i);
+        const double lo = axis(lo_, i) - slack_, hi = axis(hi_, i) + slack_;
+        if (d == 0) {
+            if (o < lo || o > hi) return false;
+            continue;
+        }
+        const double t0 = (lo - o) / d, t1 = (hi - o) / d;
+        enter = std::max(enter, std::min(t0, t1));
+        leave = std::min(leave, std::max(t0, t1));
+    }
+    return enter <= leave;
+}
+
+}  // namespace fenestra
