@@ -5,7 +5,7 @@ cd "$(dirname "$0")/.."
 
 packages=(build-essential cmake pkg-config libembree-dev libopenimageio-dev libtbb-dev
           pybind11-dev nlohmann-json3-dev libgtest-dev python3-dev python3-numpy
-          python3-pytest python3-matplotlib fonts-dejavu-core libqhull-dev
+          python3-pytest python3-pytest-xdist python3-matplotlib fonts-dejavu-core libqhull-dev
           blender xvfb)
 missing=()
 for p in "${packages[@]}"; do
