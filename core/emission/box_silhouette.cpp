@@ -5,13 +5,6 @@
 #include <limits>
 
 namespace fenestra {
-namespace {
-
-double axis(Vec3 v, int i) {
-    return i == 0 ? v.x : i == 1 ? v.y : v.z;
-}
-
-}  // namespace
 
 BoxSilhouette::BoxSilhouette(Vec3 lo, Vec3 hi, double margin)
     : lo_(lo - Vec3{margin, margin, margin}), hi_(hi + Vec3{margin, margin, margin}) {
@@ -34,9 +27,9 @@ Vec3 BoxSilhouette::sample(Vec3 v, double u0, double u1, double u2) const {
     // The face turned toward the source, and the two axes across it.
     const int a = (face + 1) % 3, b = (face + 2) % 3;
     double p[3];
-    p[face] = axis(v, face) > 0 ? axis(hi_, face) : axis(lo_, face);
-    p[a] = axis(lo_, a) + u1 * (axis(hi_, a) - axis(lo_, a));
-    p[b] = axis(lo_, b) + u2 * (axis(hi_, b) - axis(lo_, b));
+    p[face] = v[face] > 0 ? hi_[face] : lo_[face];
+    p[a] = lo_[a] + u1 * (hi_[a] - lo_[a]);
+    p[b] = lo_[b] + u2 * (hi_[b] - lo_[b]);
     return {p[0], p[1], p[2]};
 }
 
@@ -45,8 +38,8 @@ bool BoxSilhouette::meets(Vec3 point, Vec3 v) const {
     double enter = -std::numeric_limits<double>::infinity();
     double leave = std::numeric_limits<double>::infinity();
     for (int i = 0; i < 3; ++i) {
-        const double o = axis(point, i), d = axis(v, i);
-        const double lo = axis(lo_, i) - slack_, hi = axis(hi_, i) + slack_;
+        const double o = point[i], d = v[i];
+        const double lo = lo_[i] - slack_, hi = hi_[i] + slack_;
         if (d == 0) {
             if (o < lo || o > hi) return false;
             continue;
