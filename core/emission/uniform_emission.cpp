@@ -37,7 +37,7 @@ void UniformEmission::sample_batch(Rng& rng, EmittedRay* rays, int n) const {
     for (Source source : {Source::Sky, Source::Sun})
         for (int left = count[static_cast<int>(source)]; left > 0; left -= kBatch) {
             const int m = std::min(left, kBatch);
-            sample_daylight(source, rng, rays, m);
+            sample_daylight<kBatch>(source, rng, rays, m);
             rays += m;
         }
     for (int i = 0; i < count[2]; ++i)
@@ -47,14 +47,15 @@ void UniformEmission::sample_batch(Rng& rng, EmittedRay* rays, int n) const {
 EmittedRay UniformEmission::sample_source(Source source, Rng& rng) const {
     if (source == Source::Surface) return sources_.sample_surface(rng, source_choice_.pmf(2));
     EmittedRay ray;
-    sample_daylight(source, rng, &ray, 1);
+    sample_daylight<1>(source, rng, &ray, 1);
     return ray;
 }
 
+template <int Capacity>
 void UniformEmission::sample_daylight(Source source, Rng& rng, EmittedRay* rays, int n) const {
     if (source == Source::Sky) {
-        int cells[kBatch];
-        double u[kBatch][2];
+        int cells[Capacity];
+        double u[Capacity][2];
         for (int i = 0; i < n; ++i) {
             cells[i] = static_cast<int>(sources_.sky_cells().sample(rng.uniform()));
             u[i][0] = rng.uniform();
@@ -79,7 +80,7 @@ void UniformEmission::sample_daylight(Source source, Rng& rng, EmittedRay* rays,
                        0};
         }
     } else {
-        Vec3 disc[kBatch];
+        Vec3 disc[Capacity];
         sample_disk(rng, disc, n);
         for (int i = 0; i < n; ++i)
             rays[i] = {{},
@@ -92,7 +93,7 @@ void UniformEmission::sample_daylight(Source source, Rng& rng, EmittedRay* rays,
                        0,
                        0};
     }
-    Vec3 disk[kBatch];
+    Vec3 disk[Capacity];
     sample_disk(rng, disk, n);
     for (int i = 0; i < n; ++i) rays[i].origin = sources_.disk_point(-rays[i].direction, disk[i]);
 }

@@ -29,9 +29,11 @@ class UniformEmission : public EmissionStrategy {
     // misprediction per ray when drawn one at a time, predicts.
     static constexpr int kBatch = 64;
     Source source_for(double u) const;  // the source a uniform number u chooses
-    // n <= kBatch rays of the sky or the sun, drawn in sweeps (every ray's cell and uniforms,
-    // then every direction and flux, then every origin), so that neighbouring rays' independent
-    // arithmetic overlaps instead of waiting on one ray's chain of lookups.
+    // n <= Capacity rays of the sky or the sun, drawn in sweeps (every ray's cell and
+    // uniforms, then every direction and flux, then every origin), so that neighbouring rays'
+    // independent arithmetic overlaps instead of waiting on one ray's chain of lookups.
+    // Capacity sizes the scratch arrays, which are zeroed on every call: 1 for a single ray.
+    template <int Capacity>
     void sample_daylight(Source source, Rng& rng, EmittedRay* rays, int n) const;
 
     const LightSources& sources_;

@@ -93,6 +93,14 @@ bool LightTracer::connect_to_sensors(Vec3 x, Vec3 side, Rgb factor, RayScratch& 
 }
 
 void LightTracer::first_hits(const EmittedRay* rays, int n, Hit* hits) const {
+    // A strategy that draws one ray at a time: no packet, and no packet's arrays to set up
+    // (they were a twentieth of `adaptive`'s time).
+    if (n == 1) {
+        if (!rays[0].flux.is_black())
+            hits[0] = scene_.intersect(rays[0].origin, rays[0].direction, 0.0,
+                                       std::numeric_limits<double>::infinity());
+        return;
+    }
     // Rejected proposals carry nothing and are not traced: the packets hold the others.
     Vec3 origins[Scene::kPacket], directions[Scene::kPacket];
     int lanes[Scene::kPacket];
