@@ -18,9 +18,11 @@ namespace fenestra {
 
 class AdaptiveEmission : public EmissionStrategy {
   public:
-    // Practical path guiding's 50/50 mix: a ray the learned part neglects weighs at most 2x
-    // a `uniform` one (0.2 measured 2x worse in variance on `house`).
-    static constexpr double kDefaultDefensive = 0.5;
+    // Issue 4's default. With the defensive rays over the box's silhouette, 0.2 measured
+    // better than practical path guiding's 0.5 (20 s, 4 seeds, RMS: house 92 -> 85, snow
+    // 172 -> 162, inner room 1.68 -> 1.28); before it, 0.2 was 2x worse in variance on
+    // `house`, whose defensive rays then mostly missed.
+    static constexpr double kDefaultDefensive = 0.2;
     static constexpr int kThetaRegions = 3, kPhiRegions = 8;
 
     AdaptiveEmission(const LightSources& sources, double defensive,

@@ -34,7 +34,7 @@ RAYS_PER_PASS = 1 << 16
 # The region (the bedroom's north wall, out of the sun) is the expensive part. With `uniform`
 # only about one pass in five puts light on it (median per-pass contribution 0). With
 # `adaptive` the bulk is well sampled, but part of the mean arrives rarely on rays of the
-# defensive share (weight up to 1/0.5 of uniform's) along paths the learned density neglects.
+# defensive share (weight up to 1/0.2 of uniform's) along paths the learned density neglects.
 # Measured (before the learned density was made robust, with defensive 0.2) σ² x passes per
 # pass of 2^16 rays (cd²/m⁴): house uniform 6.1e5,
 # adaptive 3.4e5; snow uniform 7.8e5, adaptive 4.1e5; means ~530 and ~655 cd/m². 3% on the
