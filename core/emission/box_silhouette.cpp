@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "math/box.h"
+
 namespace fenestra {
 
 BoxSilhouette::BoxSilhouette(Vec3 lo, Vec3 hi, double margin)
@@ -34,21 +36,9 @@ Vec3 BoxSilhouette::sample(Vec3 v, double u0, double u1, double u2) const {
 }
 
 bool BoxSilhouette::meets(Vec3 point, Vec3 v) const {
-    // Slabs: the line's parameter range inside each, intersected.
-    double enter = -std::numeric_limits<double>::infinity();
-    double leave = std::numeric_limits<double>::infinity();
-    for (int i = 0; i < 3; ++i) {
-        const double o = point[i], d = v[i];
-        const double lo = lo_[i] - slack_, hi = hi_[i] + slack_;
-        if (d == 0) {
-            if (o < lo || o > hi) return false;
-            continue;
-        }
-        const double t0 = (lo - o) / d, t1 = (hi - o) / d;
-        enter = std::max(enter, std::min(t0, t1));
-        leave = std::min(leave, std::max(t0, t1));
-    }
-    return enter <= leave;
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    const Vec3 slack{slack_, slack_, slack_};
+    return Box{lo_ - slack, hi_ + slack}.meets(point, v, -kInf, kInf);
 }
 
 }  // namespace fenestra

@@ -5,6 +5,7 @@
 #include <memory>
 #include <vector>
 
+#include "math/box.h"
 #include "scene/embree_handles.h"
 #include "scene/scene_desc.h"
 
@@ -75,13 +76,33 @@ class Scene {
     RTCScene embree_scene() const { return rtc_scene_.get(); }
 
   private:
+    // Embree geometry masks: glass is its own geometry, so a shadow ray can ask whether
+    // anything opaque blocks it with one occlusion query and leave the panes to glass_scene_.
+    static constexpr unsigned kOpaqueMask = 1, kGlassMask = 2;
     void record(Vec3 o, Vec3 d, double tnear, double tfar, bool occlusion) const;
+    // The scene's triangle behind Embree's (geometry, primitive) of a hit.
+    uint32_t triangle_of(unsigned geometry, unsigned primitive) const {
+        return geometry_triangles_[geometry][primitive];
+    }
     Hit hit_at(Vec3 o, Vec3 d, float t, uint32_t triangle) const;
+    // A committed Embree geometry of the listed triangles (the caller releases it).
+    RTCGeometry new_geometry(const std::vector<uint32_t>& triangles, unsigned mask) const;
+    // The product of the transmittances of the panes along a segment (0 past
+    // kMaxGlassCrossings of them), on glass_scene_: what lies between them is not asked.
+    double glass_transmittance(Vec3 o, Vec3 d, double tfar) const;
     // Crosses the pane `walk` has just hit; false when the hit ends the walk instead.
     bool crosses_pane(Vec3 d, ThroughGlass& walk) const;
 
     EmbreeDevice device_;
     EmbreeScene rtc_scene_;
+    EmbreeScene glass_scene_;  // the panes alone, small: the walk of an unblocked shadow ray
+    // Per geometry of rtc_scene_ (opaque, then glass), the scene's triangle of each primitive.
+    // glass_scene_'s one geometry has the same triangles as rtc_scene_'s glass one.
+    std::vector<std::vector<uint32_t>> geometry_triangles_;
+    unsigned glass_geometry_ = 0;
+    // Around every pane, grown by epsilon: a shadow ray that misses it meets no glass, and a
+    // query of glass_scene_ costs the daylit room's clear in-room shadow rays ~10%.
+    Box glass_bounds_;
 
     std::vector<float> vertices_;
     std::vector<uint32_t> triangles_, material_ids_;

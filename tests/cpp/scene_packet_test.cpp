@@ -1,6 +1,7 @@
 // Packets of rays from one point (camera, sensor), and of rays from their own origins (a batch
 // of emitted rays), against the same rays traced one at a time: the same surfaces, distances
-// and glass transmittances, lane by lane.
+// and glass transmittances, lane by lane. And shadow rays (an occlusion query past the glass,
+// then the panes alone) against the closest-hit walk through every surface.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -63,6 +64,32 @@ TEST(ScenePacket, ThroughGlassMatchesOneRayAtATime) {
         }
     }
     EXPECT_GT(glass_then_more, 100);  // the panes were crossed, not only missed
+}
+
+TEST(ScenePacket, ShadowRaysMatchTheWalkThroughEverySurface) {
+    for (bool with_glass : {true, false}) {
+        Scene scene(panes(with_glass));
+        const Vec3 o{0.1, 0.2, 1.0};
+        Rng rng(11, 4);
+        int clear = 0, through_glass = 0, blocked = 0;
+        for (const Vec3 d : directions(4000, 8)) {
+            // Segments ending before, between and past the surfaces, and the open sky.
+            const double distance = rng.uniform() < 0.2 ? kInf : 4 * rng.uniform();
+            const double tfar = distance == kInf ? kInf : distance - scene.epsilon();
+            const Scene::ThroughGlass walk = scene.trace_through_glass(o, d, tfar);
+            const double expected = walk.hit.found ? 0.0 : walk.carried;
+            const double t = scene.transmittance(o, d, distance);
+            EXPECT_NEAR(t, expected, 1e-12) << "direction " << d.x << " " << d.y << " " << d.z;
+            clear += t == 1;
+            through_glass += t > 0 && t < 1;
+            blocked += t == 0;
+        }
+        EXPECT_GT(clear, 500);
+        EXPECT_GT(blocked, 500);
+        if (with_glass) {
+            EXPECT_GT(through_glass, 200);
+        }
+    }
 }
 
 TEST(ScenePacket, TransmittanceToSkyMatchesOneRayAtATime) {
