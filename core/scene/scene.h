@@ -34,7 +34,9 @@ class Scene {
     // Fraction of light carried from `origin` along `direction` over `distance` (infinite for
     // the sky): 1 in the clear, the product of glass transmittances, 0 when blocked.
     double transmittance(Vec3 origin, Vec3 direction, double distance) const;
-    // The first surface that is not glass, and the transmittance of the panes before it.
+    // The first surface that is not glass, and the transmittance of the panes before it,
+    // closest hit by closest hit: the reference the packets and shadow rays are tested
+    // against.
     struct ThroughGlass {
         Hit hit;
         double carried = 1.0;
@@ -100,8 +102,8 @@ class Scene {
     // glass_scene_'s one geometry has the same triangles as rtc_scene_'s glass one.
     std::vector<std::vector<uint32_t>> geometry_triangles_;
     unsigned glass_geometry_ = 0;
-    // Around every pane, grown by epsilon: a shadow ray that misses it meets no glass, and a
-    // query of glass_scene_ costs the daylit room's clear in-room shadow rays ~10%.
+    // Around every pane, grown by epsilon: a shadow ray that misses it meets no glass, so it
+    // skips the query of glass_scene_ (as most shadow rays inside a room do).
     Box glass_bounds_;
 
     std::vector<float> vertices_;
