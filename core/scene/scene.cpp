@@ -55,10 +55,10 @@ Scene::Scene(const SceneDesc& desc)
         RTCGeometry geom = new_geometry(*triangles, mask);
         const unsigned id = rtcAttachGeometry(rtc_scene_.get(), geom);
         if (mask == kGlassMask) {
-            glass_geometry_ = id;
             glass_scene_.reset(rtcNewScene(device_.get()));
             rtcSetSceneFlags(glass_scene_.get(), RTC_SCENE_FLAG_ROBUST);
-            rtcAttachGeometry(glass_scene_.get(), geom);  // shared with rtc_scene_
+            // Shared with rtc_scene_, under the same ID, so a hit names its triangle alike.
+            rtcAttachGeometryByID(glass_scene_.get(), geom, id);
             rtcCommitScene(glass_scene_.get());
         }
         rtcReleaseGeometry(geom);
@@ -142,10 +142,14 @@ Hit Scene::hit_at(Vec3 o, Vec3 d, float t, uint32_t triangle) const {
 
 Hit Scene::intersect(Vec3 o, Vec3 d, double tnear, double tfar) const {
     if (ray_log_) record(o, d, tnear, tfar, false);
+    return closest_hit(rtc_scene_.get(), o, d, tnear, tfar);
+}
+
+Hit Scene::closest_hit(RTCScene scene, Vec3 o, Vec3 d, double tnear, double tfar) const {
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     RTCRayHit rh = embree_ray(o, d, tnear, tfar);
-    rtcIntersect1(rtc_scene_.get(), &ctx, &rh);
+    rtcIntersect1(scene, &ctx, &rh);
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return Hit{};
     return hit_at(o, d, rh.ray.tfar, triangle_of(rh.hit.geomID, rh.hit.primID));
 }
@@ -164,25 +168,9 @@ double Scene::transmittance(Vec3 o, Vec3 d, double distance) const {
     ray.mask = kOpaqueMask;
     rtcOccluded1(rtc_scene_.get(), &ctx, &ray);
     if (ray.tfar < 0) return 0.0;
-    return glass_scene_ && glass_bounds_.meets(o, d, 0.0, tfar) ? glass_transmittance(o, d, tfar)
-                                                                : 1.0;
-}
-
-double Scene::glass_transmittance(Vec3 o, Vec3 d, double tfar) const {
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
-    double carried = 1.0, travelled = 0.0;
-    for (int crossing = 0; crossing <= kMaxGlassCrossings; ++crossing) {
-        RTCRayHit rh =
-            embree_ray(o + d * travelled, d, crossing ? epsilon_ : 0.0, tfar - travelled);
-        rtcIntersect1(glass_scene_.get(), &ctx, &rh);
-        if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return carried;
-        const uint32_t t = triangle_of(glass_geometry_, rh.hit.primID);
-        const Material& m = material(t);
-        carried *= thin_glass(dot(d, normals_[t]), m.ior, m.transmissivity).transmittance;
-        travelled += rh.ray.tfar;
-    }
-    return 0.0;  // a stack of panes this deep lets nothing through
+    if (!glass_scene_ || !glass_bounds_.meets(o, d, 0.0, tfar)) return 1.0;
+    const ThroughGlass panes = walk_through_glass(glass_scene_.get(), o, d, tfar);
+    return panes.hit.found ? 0.0 : panes.carried;
 }
 
 bool Scene::crosses_pane(Vec3 d, ThroughGlass& walk) const {
@@ -194,10 +182,15 @@ bool Scene::crosses_pane(Vec3 d, ThroughGlass& walk) const {
 }
 
 Scene::ThroughGlass Scene::trace_through_glass(Vec3 o, Vec3 d, double tfar) const {
+    return walk_through_glass(rtc_scene_.get(), o, d, tfar);
+}
+
+Scene::ThroughGlass Scene::walk_through_glass(RTCScene scene, Vec3 o, Vec3 d, double tfar) const {
     ThroughGlass walk;
     double travelled = 0.0;
     for (int crossing = 0; crossing <= kMaxGlassCrossings; ++crossing) {
-        walk.hit = intersect(o + d * travelled, d, crossing ? epsilon_ : 0.0, tfar - travelled);
+        walk.hit =
+            closest_hit(scene, o + d * travelled, d, crossing ? epsilon_ : 0.0, tfar - travelled);
         if (!crosses_pane(d, walk)) return walk;
         travelled += walk.hit.t;
     }

@@ -35,8 +35,8 @@ class Scene {
     // the sky): 1 in the clear, the product of glass transmittances, 0 when blocked.
     double transmittance(Vec3 origin, Vec3 direction, double distance) const;
     // The first surface that is not glass, and the transmittance of the panes before it,
-    // closest hit by closest hit: the reference the packets and shadow rays are tested
-    // against.
+    // closest hit by closest hit, not logged: the reference the packets and shadow rays are
+    // tested against.
     struct ThroughGlass {
         Hit hit;
         double carried = 1.0;
@@ -89,9 +89,10 @@ class Scene {
     Hit hit_at(Vec3 o, Vec3 d, float t, uint32_t triangle) const;
     // A committed Embree geometry of the listed triangles (the caller releases it).
     RTCGeometry new_geometry(const std::vector<uint32_t>& triangles, unsigned mask) const;
-    // The product of the transmittances of the panes along a segment (0 past
-    // kMaxGlassCrossings of them), on glass_scene_: what lies between them is not asked.
-    double glass_transmittance(Vec3 o, Vec3 d, double tfar) const;
+    // intersect() on `scene` (rtc_scene_ or glass_scene_), not logged.
+    Hit closest_hit(RTCScene scene, Vec3 o, Vec3 d, double tnear, double tfar) const;
+    // trace_through_glass on `scene`: on glass_scene_, the panes alone along a segment.
+    ThroughGlass walk_through_glass(RTCScene scene, Vec3 o, Vec3 d, double tfar) const;
     // Crosses the pane `walk` has just hit; false when the hit ends the walk instead.
     bool crosses_pane(Vec3 d, ThroughGlass& walk) const;
 
@@ -99,9 +100,8 @@ class Scene {
     EmbreeScene rtc_scene_;
     EmbreeScene glass_scene_;  // the panes alone, small: the walk of an unblocked shadow ray
     // Per geometry of rtc_scene_ (opaque, then glass), the scene's triangle of each primitive.
-    // glass_scene_'s one geometry has the same triangles as rtc_scene_'s glass one.
+    // glass_scene_ holds the glass one under the same ID.
     std::vector<std::vector<uint32_t>> geometry_triangles_;
-    unsigned glass_geometry_ = 0;
     // Around every pane, grown by epsilon: a shadow ray that misses it meets no glass, so it
     // skips the query of glass_scene_ (as most shadow rays inside a room do).
     Box glass_bounds_;
