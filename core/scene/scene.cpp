@@ -95,7 +95,6 @@ Scene::Scene(const SceneDesc& desc)
         areas_[t] = 0.5 * length(c);
         normals_[t] = normalize(c);
         const Material& m = material(t);
-        if (m.kind == Material::Kind::Glass) has_glass_ = true;
         if (m.kind == Material::Kind::Emitter && !m.luminance.is_black()) emitters_.push_back(t);
     }
 }
@@ -244,7 +243,7 @@ void Scene::trace_through_glass(Vec3 o, const Vec3* dirs, int n, ThroughGlass* w
 
 void Scene::transmittance_to_sky(Vec3 o, const Vec3* dirs, int n, double* out) const {
     if (n == 0) return;
-    if (has_glass_) {
+    if (glass_scene_) {
         ThroughGlass walks[kPacket];
         trace_through_glass(o, dirs, n, walks);
         for (int k = 0; k < n; ++k) out[k] = walks[k].hit.found ? 0.0 : walks[k].carried;

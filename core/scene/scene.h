@@ -113,7 +113,6 @@ class Scene {
     std::vector<Vec3> normals_;
     std::vector<double> areas_;
     std::vector<uint32_t> emitters_;
-    bool has_glass_ = false;
     Vec3 lo_, hi_, center_;
     double radius_ = 0, epsilon_ = 0;
     std::vector<std::vector<RayRecord>>* ray_log_ = nullptr;
