@@ -24,7 +24,12 @@ namespace fenestra {
 class PortalAdaptiveEmission : public EmissionStrategy {
   public:
     static constexpr double kDefaultDefensive = 0.2;  // share of the rest emitted by `portal`
-    static constexpr double kAdaptiveShare = 0.25;    // share of rays emitted by `adaptive`
+    // Share of rays emitted by `adaptive`. On the tagged house nearly all of the region's
+    // error was light reflected in through a window after one bounce outside, which only
+    // `adaptive` emits: a quarter gave those rays four times `adaptive`'s own weight. Half
+    // halved the house's RMS (20 s, 4 seeds: 245 -> 126; three quarters 106) and left the
+    // inner room's as it was (1.94 -> 1.90; three quarters 2.41).
+    static constexpr double kAdaptiveShare = 0.5;
 
     PortalAdaptiveEmission(const LightSources& sources, double defensive);
     std::string name() const override { return "portal+adaptive"; }
