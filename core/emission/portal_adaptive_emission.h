@@ -24,11 +24,12 @@ namespace fenestra {
 class PortalAdaptiveEmission : public EmissionStrategy {
   public:
     static constexpr double kDefaultDefensive = 0.2;  // share of the rest emitted by `portal`
-    // Share of rays emitted by `adaptive`. On the tagged house nearly all of the region's
+    // Share of rays emitted by `adaptive`. On the tagged house half or more of the region's
     // error was light reflected in through a window after one bounce outside, which only
-    // `adaptive` emits: a quarter gave those rays four times `adaptive`'s own weight. Half
-    // halved the house's RMS (20 s, 4 seeds: 245 -> 126; three quarters 106) and left the
-    // inner room's as it was (1.94 -> 1.90; three quarters 2.41).
+    // `adaptive` emits: with a quarter of the rays, those weighed four times what `adaptive`
+    // alone gives them. Half halved the house's RMS (20 s, 4 seeds: 245 -> 126; three
+    // quarters 106) and kept the inner room's within its seeds' spread (two pairs: 1.94 /
+    // 1.92 -> 1.90 / 2.07; three quarters 2.41).
     static constexpr double kAdaptiveShare = 0.5;
 
     PortalAdaptiveEmission(const LightSources& sources, double defensive);
