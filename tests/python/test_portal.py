@@ -155,7 +155,7 @@ class Run:
 
 # The runs, each rendered once per module and shared by the tests (seed, passes). Passes are
 # sized for the whole file to take about 3 minutes on 2 shared cores (4 with the slowest runs;
-# the right marking's 576 passes add ~35 s).
+# the right marking's 576 passes add ~35 s, portal+adaptive's 192 ~22 s).
 RUNS = {
     "tw_black uniform": ("tw_black", "uniform", None, 256, 11),
     "tw_black portal0": ("tw_black", "portal", 0.0, 64, 12),
@@ -165,6 +165,7 @@ RUNS = {
     "ir_black portal0": ("ir_black", "portal", 0.0, 192, 21),
     "ir_black portal01": ("ir_black", "portal", 0.1, 192, 22),
     "ir_black adaptive": ("ir_black", "adaptive", None, 384, 23),
+    "ir_black portal+adaptive": ("ir_black", "portal+adaptive", None, 192, 28),
     "ir_black uniform": ("ir_black", "uniform", None, 1536, 24),
     "irwb uniform": ("irwb", "uniform", None, 512, 25),
     "irwb portal0": ("irwb", "portal", 0.0, 64, 26),
@@ -380,22 +381,24 @@ def test_region_error_estimate_matches_spread_over_passes(name):
 
 
 @pytest.mark.parametrize("a, b", [("portal0", "portal01"), ("portal0", "adaptive"),
-                                  ("portal01", "adaptive")])
+                                  ("portal01", "adaptive"), ("portal01", "portal+adaptive")])
 def test_inner_room_black_exterior_estimators_agree_pairwise(a, b):
-    """Portal alpha = 0, portal alpha = 0.1 and adaptive agree on the region mean and all 8
-    sensors. 12.6 M portal rays: region error ~8%, inner sensors 2.5-4.4%; 25 M adaptive rays:
-    region 2.2%, inner sensors 1.9-2.9% (session 7, with the roulette against the emitted
-    flux; before it adaptive's inner sensors reached only 3.6-8.6%)."""
+    """Portal alpha = 0, portal alpha = 0.1, adaptive and portal+adaptive agree on the region
+    mean and all 8 sensors. 12.6 M portal rays: region error ~8%, inner sensors 2.5-4.4%; 25 M
+    adaptive rays: region 2.2%, inner sensors 1.9-2.9% (session 7, with the roulette against
+    the emitted flux; before it adaptive's inner sensors reached only 3.6-8.6%); 12.6 M
+    portal+adaptive rays, with the density rebuilt after every pass: region ~8%, inner sensors
+    ~2% (session 15)."""
     ra, rb = run(f"ir_black {a}"), run(f"ir_black {b}")
     for r in (ra, rb):
         assert_resolved(r, 0.45, 0.08)
     assert_agree(ra, rb, range(len(ra.E)))
 
 
-@pytest.mark.parametrize("other", ["portal0", "portal01", "adaptive"])
+@pytest.mark.parametrize("other", ["portal0", "portal01", "adaptive", "portal+adaptive"])
 def test_inner_room_black_exterior_agrees_with_uniform(other):
-    """Portal (alpha = 0 and 0.1) and adaptive against uniform on the region mean and all 8
-    sensors. 100 M uniform rays (the scene without its black ground, so that the uniform disk
+    """Portal (alpha = 0 and 0.1), adaptive and portal+adaptive against uniform on the region
+    mean and all 8 sensors. 100 M uniform rays (the scene without its black ground, so that the uniform disk
     covers only the building) bring the inner sensors to about 10% and the region to about 20%:
     the 4-sigma bands at the inner sensors (about +-50%) exclude a reading as far off as the
     gap-only alpha = 0's (0.18 of the truth); the region's (about +-95%) say little. The test
