@@ -29,12 +29,12 @@ class FenestraRenderSettings(bpy.types.PropertyGroup):
     use_defensive: BoolProperty(
         name="Defensive Fraction", default=False,
         description="Set the fraction of rays from the fallback strategy (otherwise the "
-                    "strategy's default: portal 0.1, adaptive 0.5, portal+adaptive 0.2)")
+                    "strategy's default: portal 0.1, adaptive 0.2, portal+adaptive 0.2)")
     defensive: FloatProperty(name="Fraction", min=0.0, max=1.0, default=0.1, subtype="FACTOR",
                              description="Fraction of rays from the fallback strategy: uniform "
                                          "for portal, unguided (uniform's directions over the "
                                          "scene's bounding box) for adaptive, portal for "
-                                         "portal+adaptive")
+                                         "portal+adaptive's rays through the portals")
     guiding: BoolProperty(
         name="Guide Bounces", default=False,
         description="Learn where diffuse bounces should go, so light that reaches the view "
