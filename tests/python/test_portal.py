@@ -398,11 +398,11 @@ def test_inner_room_black_exterior_estimators_agree_pairwise(a, b):
 @pytest.mark.parametrize("other", ["portal0", "portal01", "adaptive", "portal+adaptive"])
 def test_inner_room_black_exterior_agrees_with_uniform(other):
     """Portal (alpha = 0 and 0.1), adaptive and portal+adaptive against uniform on the region
-    mean and all 8 sensors. 100 M uniform rays (the scene without its black ground, so that the uniform disk
-    covers only the building) bring the inner sensors to about 10% and the region to about 20%:
-    the 4-sigma bands at the inner sensors (about +-50%) exclude a reading as far off as the
-    gap-only alpha = 0's (0.18 of the truth); the region's (about +-95%) say little. The test
-    with power is the wide-gap one below."""
+    mean and all 8 sensors. 100 M uniform rays (the scene without its black ground, so that
+    the uniform disk covers only the building) bring the inner sensors to about 10% and the
+    region to about 20%: the 4-sigma bands at the inner sensors (about +-50%) exclude a reading
+    as far off as the gap-only alpha = 0's (0.18 of the truth); the region's (about +-95%) say
+    little. The test with power is the wide-gap one below."""
     u, r = run("ir_black uniform"), run(f"ir_black {other}")
     assert_resolved(u, 0.25, 0.13)
     assert (u.rel(OUTER) < 0.01).all()
