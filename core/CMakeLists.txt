@@ -20,6 +20,7 @@ add_library(fenestra_core STATIC
   emission/position_tree.cpp
   emission/direction_regions.cpp
   emission/learned_density.cpp
+  emission/mixture_share.cpp
   emission/box_silhouette.cpp
   emission/adaptive_emission.cpp
   emission/portal_adaptive_emission.cpp

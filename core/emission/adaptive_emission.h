@@ -37,8 +37,8 @@ class AdaptiveEmission : public EmissionStrategy {
         double density;
     };
     Drawn draw(Rng& rng) const;
-    void feedback(const EmittedRay& ray, double sum_a2) override {
-        learned_.record(ray.cell, sum_a2);
+    void feedback(const EmittedRay& ray, const RayOutcome& outcome) override {
+        learned_.record(ray.cell, outcome.sum_a2);
     }
     bool learns() const override { return true; }
     void end_pass() override { learned_.update(); }

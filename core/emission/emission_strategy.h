@@ -14,6 +14,15 @@ namespace fenestra {
 
 class Portals;
 
+// What a traced ray tells a learning strategy.
+struct RayOutcome {
+    // Σ_P A_P² over pixels and sensors, A_P the ray's contribution under the source's own
+    // density (g/p divided out).
+    double sum_a2 = 0;
+    double g_over_p = 0;  // the flux luminance the ray carried
+    int traced = 0;       // segments and shadow rays its path traced, the first one included
+};
+
 class EmissionStrategy {
   public:
     virtual ~EmissionStrategy() = default;
@@ -29,11 +38,10 @@ class EmissionStrategy {
     // Density of `ray` under this strategy, in the measure the sources use (projected area
     // times solid angle); 0 where the strategy cannot produce it.
     virtual double density(const EmittedRay& ray) const = 0;
-    // Σ_P A_P² of one ray over pixels and sensors, A_P its contribution under the source's
-    // own density. Called between passes, ray by ray in a fixed order (so that learned sums
-    // do not depend on scheduling), with the ray's `cell` and `part`: what a strategy marks
-    // a ray with for its feedback.
-    virtual void feedback(const EmittedRay& /*ray*/, double /*sum_a2*/) {}
+    // What one ray did, called between passes, ray by ray in a fixed order (so that learned
+    // sums do not depend on scheduling), with the ray's `cell`, `part` and
+    // `first_part_probability`: what a strategy marks a ray with for its feedback.
+    virtual void feedback(const EmittedRay& /*ray*/, const RayOutcome& /*outcome*/) {}
     // Whether feedback is used at all, so the session can skip weighing it.
     virtual bool learns() const { return false; }
     // Between passes, with no tracing under way: rebuild whatever was learned.

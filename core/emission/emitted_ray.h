@@ -21,6 +21,9 @@ struct EmittedRay {
     uint32_t emitter = 0;   // Surface: its index among the scene's emitting triangles
     uint32_t cell = 0;      // strategy-specific index for feedback
     uint8_t part = 0;       // which part of a mixed strategy drew the ray, for its feedback
+    // A two-part mixture a p_1 + (1 - a) p_2: a p_1 / m, the probability that part 1 drew a ray
+    // on this line, for choosing a from the feedback (MixtureShare).
+    float first_part_probability = 0;
     double flux_luminance() const { return flux.luminance(); }
 };
 

@@ -102,8 +102,16 @@ double PortalAdaptiveEmission::through_portals_density(
 
 double PortalAdaptiveEmission::mixture(const EmittedRay& ray, double adaptive_density,
                                        const std::vector<PortalCrossing>& crossings) const {
-    return kAdaptiveShare * adaptive_density +
-           (1 - kAdaptiveShare) * through_portals_density(ray, crossings);
+    const double a = adaptive_share_.share();
+    return a * adaptive_density + (1 - a) * through_portals_density(ray, crossings);
+}
+
+void PortalAdaptiveEmission::weigh(EmittedRay& ray, double adaptive_density,
+                                   const std::vector<PortalCrossing>& crossings) const {
+    const double m = mixture(ray, adaptive_density, crossings);
+    ray.flux = m > 0 ? ray.radiance / m : Rgb();
+    ray.first_part_probability =
+        m > 0 ? static_cast<float>(adaptive_share_.share() * adaptive_density / m) : 0.0f;
 }
 
 double PortalAdaptiveEmission::density(const EmittedRay& ray) const {
@@ -145,13 +153,12 @@ EmittedRay PortalAdaptiveEmission::propose_learned(Rng& rng) const {
 
 EmittedRay PortalAdaptiveEmission::sample(Rng& rng) const {
     if (portal_.portals()->empty()) return adaptive_->sample(rng);
-    if (rng.uniform() >= kAdaptiveShare) return sample_through_portals(rng);
+    if (rng.uniform() >= adaptive_share_.share()) return sample_through_portals(rng);
     auto [ray, adaptive_density] = adaptive_->draw(rng);
     ray.part = kAdaptivePart;
     std::vector<PortalCrossing> crossings;
     portal_.portals()->crossings(ray.origin, ray.direction, &crossings);
-    const double m = mixture(ray, adaptive_density, crossings);
-    ray.flux = m > 0 ? ray.radiance / m : Rgb();
+    weigh(ray, adaptive_density, crossings);
     return ray;
 }
 
@@ -160,12 +167,12 @@ EmittedRay PortalAdaptiveEmission::sample_through_portals(Rng& rng) const {
     EmittedRay ray = learned_proposal ? propose_learned(rng) : portal_.sample(rng);
     ray.cell = LearnedDensity::kNoLeaf;
     if (ray.radiance.is_black()) return ray;  // a rejected proposal
-    if (ray.source == Source::Surface) {
-        ray.flux = ray.radiance / density(ray);
-        return ray;
-    }
     std::vector<PortalCrossing> crossings;
     const int n = portal_.portals()->crossings(ray.origin, ray.direction, &crossings);
+    if (ray.source == Source::Surface) {
+        weigh(ray, adaptive_->density(ray), crossings);
+        return ray;
+    }
     // A learned proposal through N portals is kept with probability 1/N (density 5).
     if (learned_proposal && (n == 0 || rng.uniform() * n >= 1.0)) {
         ray.radiance = Rgb();
@@ -177,20 +184,23 @@ EmittedRay PortalAdaptiveEmission::sample_through_portals(Rng& rng) const {
         const int b = bin(r, c.triangle);
         ray.cell = learned_->leaf(b, 2 * c.u1 - 1, 2 * c.u2 - 1);
     }
-    const double m = mixture(ray, adaptive_->density(ray), crossings);
-    ray.flux = m > 0 ? ray.radiance / m : Rgb();
+    weigh(ray, adaptive_->density(ray), crossings);
     return ray;
 }
 
-void PortalAdaptiveEmission::feedback(const EmittedRay& ray, double sum_a2) {
-    if (portal_.portals()->empty() || ray.part == kAdaptivePart)
-        return adaptive_->feedback(ray, sum_a2);
-    learned_->record(ray.cell, sum_a2);
+void PortalAdaptiveEmission::feedback(const EmittedRay& ray, const RayOutcome& outcome) {
+    if (portal_.portals()->empty()) return adaptive_->feedback(ray, outcome);
+    adaptive_share_.record(ray.first_part_probability,
+                           outcome.sum_a2 * outcome.g_over_p * outcome.g_over_p,
+                           kDrawCost + outcome.traced);
+    if (ray.part == kAdaptivePart) return adaptive_->feedback(ray, outcome);
+    learned_->record(ray.cell, outcome.sum_a2);
 }
 
 void PortalAdaptiveEmission::end_pass() {
     adaptive_->end_pass();
     if (learned_) learned_->update();
+    adaptive_share_.update();
 }
 
 std::vector<std::string> PortalAdaptiveEmission::warnings() const {
@@ -215,6 +225,7 @@ std::vector<std::pair<std::string, double>> PortalAdaptiveEmission::state() cons
             if (name == other) value += add;
         if (name == "learned") value = value > 0 || learned_->learned() ? 1.0 : 0.0;
     }
+    state.emplace_back("adaptive_share", adaptive_share_.share());
     return state;
 }
 

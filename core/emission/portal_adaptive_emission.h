@@ -17,6 +17,7 @@
 #include "emission/direction_regions.h"
 #include "emission/emission_strategy.h"
 #include "emission/learned_density.h"
+#include "emission/mixture_share.h"
 #include "emission/portal_emission.h"
 
 namespace fenestra {
@@ -24,19 +25,25 @@ namespace fenestra {
 class PortalAdaptiveEmission : public EmissionStrategy {
   public:
     static constexpr double kDefaultDefensive = 0.2;  // share of the rest emitted by `portal`
-    // Share of rays emitted by `adaptive`. On the tagged house half or more of the region's
-    // error was light reflected in through a window after one bounce outside, which only
-    // `adaptive` emits: with a quarter of the rays, those weighed four times what `adaptive`
-    // alone gives them. Half halved the house's RMS (20 s, 4 seeds: 245 -> 126; three
-    // quarters 106) and kept the inner room's within its seeds' spread (two pairs: 1.94 /
-    // 1.92 -> 1.90 / 2.07; three quarters 2.41).
-    static constexpr double kAdaptiveShare = 0.5;
+    // The share of rays emitted by `adaptive` is chosen from the rays (MixtureShare), between
+    // half and nine tenths, because the best share differs by scene. On the tagged house half
+    // or more of the region's error was light reflected in through a window after one bounce
+    // outside, which only `adaptive` emits (20 s, 4 seeds: RMS 245 with a quarter, 126 with
+    // half, 106 with three quarters); it chooses nine tenths there. Not below half: the rays'
+    // estimate cannot see the rare heavy rays it has not met, and `adaptive` learns from its
+    // own rays only, so a small share keeps itself small. Free down to a tenth, the black-
+    // exterior inner room stayed at a tenth, and an inner sensor's error grew from 3% to 8%.
+    static constexpr double kLeastAdaptiveShare = 0.5, kMostAdaptiveShare = 0.9;
+    // What drawing and weighing one ray costs, in rays traced (the cost MixtureShare weighs):
+    // a ray took 1.0 µs plus 0.086 µs per ray it traced on the inner room, 1.4 µs plus 0.17 µs
+    // on the tagged house (one thread, shares of a tenth and nine tenths).
+    static constexpr double kDrawCost = 10;
 
     PortalAdaptiveEmission(const LightSources& sources, double defensive);
     std::string name() const override { return "portal+adaptive"; }
     EmittedRay sample(Rng& rng) const override;
     double density(const EmittedRay& ray) const override;
-    void feedback(const EmittedRay& ray, double sum_a2) override;
+    void feedback(const EmittedRay& ray, const RayOutcome& outcome) override;
     bool learns() const override { return true; }
     void end_pass() override;
     std::vector<std::string> warnings() const override;
@@ -56,6 +63,9 @@ class PortalAdaptiveEmission : public EmissionStrategy {
                    const std::vector<PortalCrossing>& crossings) const;
     double through_portals_density(const EmittedRay& ray,
                                    const std::vector<PortalCrossing>& crossings) const;
+    // Sets the ray's flux and first_part_probability from the mixture.
+    void weigh(EmittedRay& ray, double adaptive_density,
+               const std::vector<PortalCrossing>& crossings) const;
     EmittedRay propose_learned(Rng& rng) const;
     EmittedRay sample_through_portals(Rng& rng) const;
     static constexpr uint8_t kAdaptivePart = 1;
@@ -69,6 +79,7 @@ class PortalAdaptiveEmission : public EmissionStrategy {
     std::vector<double> region_flux_;   // [region * planes + plane]: ∫_region g |v·n_p| dω
     std::vector<double> region_bound_;  // [region * planes + plane]: max |v·n_p| over the region
     std::unique_ptr<LearnedDensity> learned_;
+    MixtureShare adaptive_share_{kLeastAdaptiveShare, kLeastAdaptiveShare, kMostAdaptiveShare, 0.1};
 };
 
 }  // namespace fenestra

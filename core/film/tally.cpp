@@ -73,6 +73,7 @@ double RayScratch::fold_into(Tally& tally, const FeedbackWeights& weights,
     bounces_.clear();
     sensor_samples_.clear();
     vertex_ = -1;
+    traced_ = 0;
     feedback_scale_ = 1;
     if (pixels_.empty() && sensors_touched_.empty()) return 0.0;
     double sum_sq = 0;

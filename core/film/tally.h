@@ -57,6 +57,9 @@ class alignas(64) RayScratch {
         : sensor_value_(sensors, 0.0), sensor_feedback_(sensors, 0.0), guided_(guided) {}
     // Each diffuse vertex opens with this, so that guided bounces learn what came after them.
     void begin_vertex() { ++vertex_; }
+    // Every segment or shadow ray the ray's path traces counts one: what the ray cost.
+    void count_traced() { ++traced_; }
+    int traced() const { return traced_; }
     void add_pixel(int pixel, Rgb value) {
         pixels_.push_back({pixel, vertex_, value, feedback_scale_});
     }
@@ -107,7 +110,7 @@ class alignas(64) RayScratch {
     bool guided_;
     std::vector<Bounce> bounces_;
     std::vector<double> later_;  // per vertex, scratch for record_bounces
-    int entry_ = -1, vertex_ = -1;
+    int entry_ = -1, vertex_ = -1, traced_ = 0;
     double feedback_scale_ = 1;
 };
 

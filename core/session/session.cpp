@@ -187,10 +187,15 @@ bool Session::run_pass(const std::function<bool()>& stop) {
                             // they add nothing and draw nothing, so tracing them is skipped.
                             if (ray.source != Source::Surface &&
                                 (ray.flux.is_black() || !first_hits[k].found)) {
-                                if (learns) feedback.push_back({ray.cell, ray.part, 0.0});
+                                if (learns)
+                                    feedback.push_back({ray.cell,
+                                                        ray.part,
+                                                        ray.first_part_probability,
+                                                        {0.0, 0.0, ray.flux.is_black() ? 0 : 1}});
                                 continue;
                             }
                             tracer_.trace(ray, rng, scratch, &first_hits[k]);
+                            const int traced = scratch.traced();
                             const uint64_t useful_before = tally.useful;
                             const double sum_sq =
                                 scratch.fold_into(tally, feedback_weights_, records);
@@ -198,8 +203,11 @@ bool Session::run_pass(const std::function<bool()>& stop) {
                             if (tally.useful > useful_before) useful_flux.push_back(g_over_p);
                             if (learns)
                                 feedback.push_back(
-                                    {ray.cell, ray.part,
-                                     g_over_p > 0 ? sum_sq / (g_over_p * g_over_p) : 0.0});
+                                    {ray.cell,
+                                     ray.part,
+                                     ray.first_part_probability,
+                                     {g_over_p > 0 ? sum_sq / (g_over_p * g_over_p) : 0.0, g_over_p,
+                                      traced}});
                         }
                     }
                 }
@@ -288,7 +296,8 @@ bool Session::run_pass(const std::function<bool()>& stop) {
         for (const RayFeedback& f : chunk) {
             ray.cell = f.cell;
             ray.part = f.part;
-            strategy_->feedback(ray, f.sum_a2);
+            ray.first_part_probability = f.first_part_probability;
+            strategy_->feedback(ray, f.outcome);
         }
         chunk.clear();
     }

@@ -111,7 +111,8 @@ class Session {
     struct RayFeedback {
         uint32_t cell;
         uint8_t part;
-        double sum_a2;
+        float first_part_probability;
+        RayOutcome outcome;
     };
     std::vector<std::vector<RayFeedback>> chunk_feedback_;
     std::vector<std::vector<double>> chunk_useful_flux_;  // emitted flux of the rays that reached

@@ -59,6 +59,7 @@ int LightTracer::connect_to_camera(Vec3 x, Vec3 side, Rgb factor, RayScratch& ou
     const Vec3 d = to_cam * inv_dist;
     const Camera::Projection proj = cam.project(-d);
     if (!proj.visible) return -1;
+    out.count_traced();
     const double t = scene_.transmittance(x, d, dist);
     if (t == 0) return -1;
     // Pixel value = mean radiance over the pixel's area on the image plane at unit distance.
@@ -82,6 +83,7 @@ bool LightTracer::connect_to_sensors(Vec3 x, Vec3 side, Rgb factor, RayScratch& 
             if (proj_x <= 0 || proj_s <= 0) continue;
             double dist2 = dot(to_s, to_s);
             double dist = std::sqrt(dist2);
+            out.count_traced();
             double t = scene_.transmittance(x, to_s / dist, dist);
             if (t > 0) {
                 out.add_sensor(s, y * t * proj_x * proj_s / (dist2 * dist2));
@@ -153,6 +155,7 @@ void LightTracer::follow(Path p, Rng& rng, RayScratch& out, const Hit* first_hit
                                   : scene_.intersect(p.origin, p.dir, p.tnear,
                                                      std::numeric_limits<double>::infinity());
         first_hit = nullptr;
+        out.count_traced();
         if (!hit.found) return;
         // A pane that is a portal counts as crossed when it is reached.
         if (p.outside && portal_bounce_->crosses(p.origin, p.dir, hit.t + scene_.epsilon()))

@@ -90,9 +90,11 @@ def render(args: argparse.Namespace) -> int:
         print(f"warning: {warning}", file=sys.stderr)
     mean, err = _region_stats(session, scene.region)
     guide = st["emission_state"].get("guide_cells_guiding")
+    share = st["emission_state"].get("adaptive_share")
     print(f"{st['passes']} passes, {st['rays_emitted']} rays, {st['seconds']:.1f} s, "
           f"{st['rays_per_second']:.3g} rays/s, useful fraction {st['useful_fraction']:.3g}"
           + (f", {guide:.0f} cells guiding bounces" if guide is not None else "")
+          + (f", {share:.0%} of rays from adaptive" if share is not None else "")
           + f"; mean luminance {mean:.4g} ± {err:.2g} cd/m² -> {out}/")
     return 0
 

@@ -42,7 +42,8 @@ void train(EmissionStrategy& em, Vec3 centre, int passes, Rng& rng) {
     for (int p = 0; p < passes; ++p) {
         for (int k = 0; k < 20000; ++k) {
             const EmittedRay ray = em.sample(rng);
-            em.feedback(ray, ray.flux.is_black() ? 0.0 : synthetic_q(ray, centre));
+            const double q = ray.flux.is_black() ? 0.0 : synthetic_q(ray, centre);
+            em.feedback(ray, {q, ray.flux.luminance(), 1});
         }
         em.end_pass();
     }

@@ -31,6 +31,14 @@ def test_render_writes_images_sensors_and_the_convergence_log(tmp_path, capsys):
     assert "4 passes" in out and "cells guiding bounces" in out, out
 
 
+def test_portal_adaptive_reports_its_share_from_adaptive(tmp_path, capsys):
+    rc = cli.main(["render", str(DAYLIT_ROOM), "--emission", "portal+adaptive", "--passes", "3",
+                   "--rays-per-pass", "16384", "--out", str(tmp_path)])
+    assert rc == 0
+    out = capsys.readouterr().out
+    assert "% of rays from adaptive" in out and "cells guiding" not in out, out
+
+
 def test_unreadable_scene_is_a_clear_error(tmp_path, capsys):
     rc = cli.main(["render", str(tmp_path / "missing.fenestra.json"), "--out", str(tmp_path)])
     assert rc == 2
