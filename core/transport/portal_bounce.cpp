@@ -24,57 +24,85 @@ double distance_to(const PortalTriangle& t, Vec3 x, Vec3 direction) {
     return d > 0 ? d : 0;
 }
 
-}  // namespace
-
-double PortalBounce::choice_weight(const PortalTriangle& t, Vec3 x, Vec3 side) const {
-    const Vec3 to_centre = (t.a + t.b + t.c) / 3.0 - x;
-    if (dot(side, to_centre) <= 0) return 0;
-    const double d2 = dot(to_centre, to_centre);
-    return t.area * std::abs(dot(t.normal, to_centre)) / (d2 * std::sqrt(d2));
+// Per-thread scratch for the weights: bounces run on every tracing thread, and allocating per
+// bounce would cost more than the weights.
+std::vector<double>& weight_scratch() {
+    thread_local std::vector<double> weights;
+    return weights;
 }
 
-double PortalBounce::total_weight(Vec3 x, Vec3 side) const {
+}  // namespace
+
+PortalBounce::PortalBounce(const Portals& portals) : portals_(portals) {
+    for (const PortalTriangle& t : portals.triangles()) {
+        const Vec3 centre = (t.a + t.b + t.c) / 3.0;
+        centre_x_.push_back(centre.x);
+        centre_y_.push_back(centre.y);
+        centre_z_.push_back(centre.z);
+        normal_x_.push_back(t.normal.x);
+        normal_y_.push_back(t.normal.y);
+        normal_z_.push_back(t.normal.z);
+        area_.push_back(t.area);
+    }
+}
+
+double PortalBounce::choice_weights(Vec3 x, Vec3 side, std::vector<double>& weights) const {
+    const std::size_t n = area_.size();
+    weights.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+        const double dx = centre_x_[k] - x.x, dy = centre_y_[k] - x.y, dz = centre_z_[k] - x.z;
+        const double d2 = dx * dx + dy * dy + dz * dz;
+        const double facing = side.x * dx + side.y * dy + side.z * dz;
+        const double w = area_[k] *
+                         std::abs(normal_x_[k] * dx + normal_y_[k] * dy + normal_z_[k] * dz) /
+                         (d2 * std::sqrt(d2));
+        weights[k] = facing > 0 ? w : 0.0;
+    }
     double total = 0;
-    for (const PortalTriangle& t : portals_.triangles()) total += choice_weight(t, x, side);
+    for (double w : weights) total += w;
     return total;
 }
 
-double PortalBounce::portal_pdf(Vec3 x, Vec3 side, Vec3 direction, double total) const {
+double PortalBounce::portal_pdf(Vec3 x, Vec3 direction, const std::vector<double>& weights,
+                                double total) const {
+    const auto& triangles = portals_.triangles();
     double pdf = 0;
-    for (const PortalTriangle& t : portals_.triangles()) {
-        const double w = choice_weight(t, x, side);
-        if (w == 0) continue;
+    for (std::size_t k = 0; k < triangles.size(); ++k) {
+        if (weights[k] == 0) continue;
+        const PortalTriangle& t = triangles[k];
         const double d = distance_to(t, x, direction);
-        if (d > 0) pdf += w / total * d * d / (t.area * std::abs(dot(t.normal, direction)));
+        if (d > 0)
+            pdf += weights[k] / total * d * d / (t.area * std::abs(dot(t.normal, direction)));
     }
     return pdf;
 }
 
-double PortalBounce::mixture_pdf(Vec3 x, Vec3 side, Vec3 direction, double total) const {
+double PortalBounce::mixture_pdf(Vec3 x, Vec3 side, Vec3 direction,
+                                 const std::vector<double>& weights, double total) const {
     const double cosine = std::max(0.0, dot(direction, side)) / kPi;
-    return (1 - kPortalShare) * cosine + kPortalShare * portal_pdf(x, side, direction, total);
+    return (1 - kPortalShare) * cosine + kPortalShare * portal_pdf(x, direction, weights, total);
 }
 
 double PortalBounce::pdf(Vec3 x, Vec3 side, Vec3 direction) const {
-    const double total = total_weight(x, side);
+    std::vector<double>& weights = weight_scratch();
+    const double total = choice_weights(x, side, weights);
     if (total == 0) return std::max(0.0, dot(direction, side)) / kPi;
-    return mixture_pdf(x, side, direction, total);
+    return mixture_pdf(x, side, direction, weights, total);
 }
 
 PortalBounce::Draw PortalBounce::sample(Vec3 x, Vec3 side, Rng& rng) const {
-    const double total = total_weight(x, side);
+    std::vector<double>& weights = weight_scratch();
+    const double total = choice_weights(x, side, weights);
     if (total == 0) return {Frame(side).to_world(sample_cosine_hemisphere(rng)), 1.0};
     Vec3 direction;
     if (rng.uniform() < kPortalShare) {
-        const auto& triangles = portals_.triangles();
         double pick = rng.uniform() * total;
         std::size_t t = 0;
         // The last triangle with weight takes what rounding leaves over.
-        for (std::size_t k = 0; k < triangles.size(); ++k) {
-            const double w = choice_weight(triangles[k], x, side);
-            if (w == 0) continue;
+        for (std::size_t k = 0; k < weights.size(); ++k) {
+            if (weights[k] == 0) continue;
             t = k;
-            if ((pick -= w) < 0) break;
+            if ((pick -= weights[k]) < 0) break;
         }
         direction = normalize(portals_.sample_point(t, rng.uniform(), rng.uniform()) - x);
     } else {
@@ -82,7 +110,7 @@ PortalBounce::Draw PortalBounce::sample(Vec3 x, Vec3 side, Rng& rng) const {
     }
     const double cosine = dot(direction, side) / kPi;
     if (cosine <= 0) return {direction, 0.0};
-    return {direction, cosine / mixture_pdf(x, side, direction, total)};
+    return {direction, cosine / mixture_pdf(x, side, direction, weights, total)};
 }
 
 }  // namespace fenestra

@@ -8,6 +8,8 @@
 // triangles in front of the surface, each chosen by its approximate solid angle, then a point
 // uniform on it. The weight divides by the mixture's density, and the cosine share keeps every
 // direction possible, so the estimate stays exact.
+#include <vector>
+
 #include "emission/portals.h"
 #include "math/rng.h"
 #include "math/vec3.h"
@@ -18,7 +20,7 @@ class PortalBounce {
   public:
     static constexpr double kPortalShare = 0.5;  // of the bounces from a surface facing a portal
 
-    explicit PortalBounce(const Portals& portals) : portals_(portals) {}
+    explicit PortalBounce(const Portals& portals);
 
     struct Draw {
         Vec3 direction;
@@ -36,15 +38,19 @@ class PortalBounce {
     }
 
   private:
-    // The choice weight of triangle t seen from x: its approximate solid angle, 0 behind the
-    // surface or edge-on.
-    double choice_weight(const PortalTriangle& t, Vec3 x, Vec3 side) const;
-    double total_weight(Vec3 x, Vec3 side) const;
-    double portal_pdf(Vec3 x, Vec3 side, Vec3 direction, double total) const;
-    // The mixture's density, given total_weight(x, side) > 0.
-    double mixture_pdf(Vec3 x, Vec3 side, Vec3 direction, double total) const;
+    // Every triangle's choice weight seen from x, its approximate solid angle (0 behind the
+    // surface or edge-on), into `weights`; returns their sum. One loop over arrays of the
+    // triangles' centres, normals and areas, which the compiler vectorises: called per
+    // triangle, the weights were a seventh of `portal+adaptive`'s time on the tagged house.
+    double choice_weights(Vec3 x, Vec3 side, std::vector<double>& weights) const;
+    double portal_pdf(Vec3 x, Vec3 direction, const std::vector<double>& weights,
+                      double total) const;
+    // The mixture's density, given the weights and their sum (> 0).
+    double mixture_pdf(Vec3 x, Vec3 side, Vec3 direction, const std::vector<double>& weights,
+                       double total) const;
 
     const Portals& portals_;
+    std::vector<double> centre_x_, centre_y_, centre_z_, normal_x_, normal_y_, normal_z_, area_;
 };
 
 }  // namespace fenestra
