@@ -39,9 +39,10 @@ class PortalBounce {
 
   private:
     // Every triangle's choice weight seen from x, its approximate solid angle (0 behind the
-    // surface or edge-on), into `weights`; returns their sum. One loop over arrays of the
-    // triangles' centres, normals and areas, which the compiler vectorises: called per
-    // triangle, the weights were a seventh of `portal+adaptive`'s time on the tagged house.
+    // surface or edge-on), into `weights`; returns their sum. Once per bounce, in one loop over
+    // arrays of the triangles' centres, normals and areas whose iterations are independent, so
+    // their square roots and divisions overlap: computed per triangle three times per bounce,
+    // the weights were a seventh of `portal+adaptive`'s time on the tagged house.
     double choice_weights(Vec3 x, Vec3 side, std::vector<double>& weights) const;
     double portal_pdf(Vec3 x, Vec3 direction, const std::vector<double>& weights,
                       double total) const;
