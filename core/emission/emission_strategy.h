@@ -19,8 +19,8 @@ struct RayOutcome {
     // Σ_P A_P² over pixels and sensors, A_P the ray's contribution under the source's own
     // density (g/p divided out).
     double sum_a2 = 0;
-    double g_over_p = 0;  // the flux luminance the ray carried
-    int traced = 0;       // segments and shadow rays its path traced, the first one included
+    double sum_y2 = 0;  // Σ_P w_P y_P² of the ray's own contributions y_P = (g/p) A_P
+    int traced = 0;     // segments and shadow rays its path traced, the first one included
 };
 
 class EmissionStrategy {

@@ -6,9 +6,8 @@
 
 namespace fenestra {
 
-MixtureShare::MixtureShare(double initial, double lowest, double highest, double step)
-    : share_(initial) {
-    if (!(lowest > 0 && highest < 1 && lowest <= highest && step > 0 && initial > 0 && initial < 1))
+MixtureShare::MixtureShare(double lowest, double highest, double step) : share_(lowest) {
+    if (!(lowest > 0 && highest < 1 && lowest <= highest && step > 0))
         throw std::invalid_argument("mixture shares must lie in (0, 1)");
     const int n = static_cast<int>(std::round((highest - lowest) / step));
     for (int k = 0; k <= n; ++k) candidates_.push_back({lowest + k * step});

@@ -14,8 +14,8 @@ namespace fenestra {
 
 class MixtureShare {
   public:
-    // Shares from `lowest` to `highest` in steps of `step`; `initial` until rays say better.
-    MixtureShare(double initial, double lowest, double highest, double step);
+    // Shares from `lowest` to `highest` in steps of `step`, starting at `lowest`.
+    MixtureShare(double lowest, double highest, double step);
 
     double share() const { return share_; }
     // Every ray drawn with share(), traced or not: `first_part` = a p_1 / m_a, the probability

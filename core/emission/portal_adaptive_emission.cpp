@@ -190,9 +190,7 @@ EmittedRay PortalAdaptiveEmission::sample_through_portals(Rng& rng) const {
 
 void PortalAdaptiveEmission::feedback(const EmittedRay& ray, const RayOutcome& outcome) {
     if (portal_.portals()->empty()) return adaptive_->feedback(ray, outcome);
-    adaptive_share_.record(ray.first_part_probability,
-                           outcome.sum_a2 * outcome.g_over_p * outcome.g_over_p,
-                           kDrawCost + outcome.traced);
+    adaptive_share_.record(ray.first_part_probability, outcome.sum_y2, kDrawCost + outcome.traced);
     if (ray.part == kAdaptivePart) return adaptive_->feedback(ray, outcome);
     learned_->record(ray.cell, outcome.sum_a2);
 }

@@ -79,7 +79,7 @@ class PortalAdaptiveEmission : public EmissionStrategy {
     std::vector<double> region_flux_;   // [region * planes + plane]: ∫_region g |v·n_p| dω
     std::vector<double> region_bound_;  // [region * planes + plane]: max |v·n_p| over the region
     std::unique_ptr<LearnedDensity> learned_;
-    MixtureShare adaptive_share_{kLeastAdaptiveShare, kLeastAdaptiveShare, kMostAdaptiveShare, 0.1};
+    MixtureShare adaptive_share_{kLeastAdaptiveShare, kMostAdaptiveShare, 0.1};
 };
 
 }  // namespace fenestra

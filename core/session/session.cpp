@@ -206,7 +206,7 @@ bool Session::run_pass(const std::function<bool()>& stop) {
                                     {ray.cell,
                                      ray.part,
                                      ray.first_part_probability,
-                                     {g_over_p > 0 ? sum_sq / (g_over_p * g_over_p) : 0.0, g_over_p,
+                                     {g_over_p > 0 ? sum_sq / (g_over_p * g_over_p) : 0.0, sum_sq,
                                       traced}});
                         }
                     }

@@ -43,7 +43,8 @@ void train(EmissionStrategy& em, Vec3 centre, int passes, Rng& rng) {
         for (int k = 0; k < 20000; ++k) {
             const EmittedRay ray = em.sample(rng);
             const double q = ray.flux.is_black() ? 0.0 : synthetic_q(ray, centre);
-            em.feedback(ray, {q, ray.flux.luminance(), 1});
+            const double g_over_p = ray.flux.luminance();
+            em.feedback(ray, {q, q * g_over_p * g_over_p, 1});
         }
         em.end_pass();
     }

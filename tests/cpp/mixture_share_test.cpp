@@ -42,7 +42,7 @@ struct Sums {
 
 // Draws 2 x 200 000 rays, updating the share between the halves; returns the share chosen.
 double run(double far) {
-    MixtureShare mix(0.5, 0.1, 0.9, 0.1);
+    MixtureShare mix(0.5, 0.9, 0.1);
     std::vector<Sums> moments(mix.candidates()), costs(mix.candidates());
     Rng rng(11, 2);
     const int n = 200000;
@@ -84,12 +84,12 @@ TEST(MixtureShare, EstimatesEveryShareAndChoosesTheLeastWork) {
 }
 
 TEST(MixtureShare, KeepsItsShareUntilARayAddsSomething) {
-    MixtureShare mix(0.5, 0.1, 0.9, 0.1);
+    MixtureShare mix(0.5, 0.9, 0.1);
     mix.record(0.7, 0.0, 1.0);
     mix.update();
     EXPECT_DOUBLE_EQ(mix.share(), 0.5);
-    EXPECT_THROW(MixtureShare(0.5, 0.0, 0.9, 0.1), std::invalid_argument);
-    EXPECT_THROW(MixtureShare(1.0, 0.1, 0.9, 0.1), std::invalid_argument);
+    EXPECT_THROW(MixtureShare(0.0, 0.9, 0.1), std::invalid_argument);
+    EXPECT_THROW(MixtureShare(0.5, 1.0, 0.1), std::invalid_argument);
 }
 
 }  // namespace
