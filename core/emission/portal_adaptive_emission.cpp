@@ -96,8 +96,9 @@ double PortalAdaptiveEmission::learned_density(const EmittedRay& ray,
 
 double PortalAdaptiveEmission::through_portals_density(
     const EmittedRay& ray, const std::vector<PortalCrossing>& crossings) const {
-    if (!learned_->learned() || ray.source == Source::Surface) return portal_.density(ray);
-    return defensive_ * portal_.density(ray) + (1 - defensive_) * learned_density(ray, crossings);
+    const double portal = portal_.density(ray, static_cast<int>(crossings.size()));
+    if (!learned_->learned() || ray.source == Source::Surface) return portal;
+    return defensive_ * portal + (1 - defensive_) * learned_density(ray, crossings);
 }
 
 double PortalAdaptiveEmission::mixture(const EmittedRay& ray, double adaptive_density,

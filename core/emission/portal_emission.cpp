@@ -106,8 +106,13 @@ double PortalEmission::portal_density(const EmittedRay& ray, int crossings) cons
 
 double PortalEmission::density(const EmittedRay& ray) const {
     if (use_uniform_only_) return uniform_.density(ray);
-    const int n = ray.source == Source::Surface ? 1 : portals_.crossings(ray.origin, ray.direction);
-    return defensive_ * uniform_.density(ray) + (1 - defensive_) * portal_density(ray, n);
+    return density(
+        ray, ray.source == Source::Surface ? 1 : portals_.crossings(ray.origin, ray.direction));
+}
+
+double PortalEmission::density(const EmittedRay& ray, int crossings) const {
+    if (use_uniform_only_) return uniform_.density(ray);
+    return defensive_ * uniform_.density(ray) + (1 - defensive_) * portal_density(ray, crossings);
 }
 
 EmittedRay PortalEmission::sample(Rng& rng) const {
@@ -123,7 +128,7 @@ EmittedRay PortalEmission::sample(Rng& rng) const {
         ray = proposal.ray;
         n = proposal.crossings;
     }
-    const double m = defensive_ * uniform_.density(ray) + (1 - defensive_) * portal_density(ray, n);
+    const double m = density(ray, n);
     ray.flux = m > 0 ? ray.radiance / m : Rgb();
     return ray;
 }
