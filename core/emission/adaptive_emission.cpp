@@ -52,14 +52,19 @@ double AdaptiveEmission::mixture(double base, int region, uint32_t leaf, double 
 }
 
 double AdaptiveEmission::density(const EmittedRay& ray) const {
-    if (ray.source == Source::Surface) return base_.density(ray);
+    return locate(ray).density;
+}
+
+AdaptiveEmission::Located AdaptiveEmission::locate(const EmittedRay& ray) const {
+    if (ray.source == Source::Surface) return {LearnedDensity::kNoLeaf, base_.density(ray)};
     const double defensive = defensive_density(ray);
-    if (!learned_.learned()) return defensive;
     const Vec3 v = -ray.direction;
     const int r = regions_.region_of(ray.source, v);
-    if (r < 0) return mixture(defensive, r, LearnedDensity::kNoLeaf, 0.0);
+    if (r < 0)
+        return {LearnedDensity::kNoLeaf, mixture(defensive, r, LearnedDensity::kNoLeaf, 0.0)};
     const auto [x, y] = square_point(ray);
-    return mixture(defensive, r, learned_.leaf(r, x, y), regions_.density(r, v));
+    const uint32_t leaf = learned_.leaf(r, x, y);
+    return {leaf, mixture(defensive, r, leaf, regions_.density(r, v))};
 }
 
 // What density() would look up, each part knows from its own draw: the base its sky cell,

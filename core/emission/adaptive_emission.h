@@ -37,8 +37,19 @@ class AdaptiveEmission : public EmissionStrategy {
         double density;
     };
     Drawn draw(Rng& rng) const;
+    // The leaf that holds a ray here (LearnedDensity::kNoLeaf for none) and its density: for
+    // mixtures whose other parts' rays teach this one.
+    struct Located {
+        uint32_t leaf;
+        double density;
+    };
+    Located locate(const EmittedRay& ray) const;
     void feedback(const EmittedRay& ray, const RayOutcome& outcome) override {
         learned_.record(ray.cell, outcome.sum_a2);
+    }
+    // Feedback for a ray that this strategy drew with probability `weight` (LearnedDensity).
+    void feedback(const EmittedRay& ray, const RayOutcome& outcome, double weight) {
+        learned_.record(ray.cell, outcome.sum_a2, weight);
     }
     bool learns() const override { return true; }
     void end_pass() override { learned_.update(); }

@@ -20,10 +20,10 @@ struct EmittedRay {
     uint32_t triangle = 0;  // Surface: the emitting triangle
     uint32_t emitter = 0;   // Surface: its index among the scene's emitting triangles
     uint32_t cell = 0;      // strategy-specific index for feedback
-    uint8_t part = 0;       // which part of a mixed strategy drew the ray, for its feedback
     // A two-part mixture a p_1 + (1 - a) p_2: a p_1 / m, the probability that part 1 drew a ray
     // on this line, for choosing a from the feedback (MixtureShare).
     float first_part_probability = 0;
+    uint32_t second_cell = 0;  // a two-part mixture's `cell` for its second part
     double flux_luminance() const { return flux.luminance(); }
 };
 

@@ -40,11 +40,11 @@ LearnedDensity::Draw LearnedDensity::sample(Rng& rng) const {
             leaf.y0 + leaf.size * rng.uniform()};
 }
 
-void LearnedDensity::record(uint32_t leaf, double q) {
-    if (leaf == kNoLeaf) return;
+void LearnedDensity::record(uint32_t leaf, double q, double weight) {
+    if (leaf == kNoLeaf || weight <= 0) return;
     Bin& b = bins_[bin_of_leaf_[leaf]];
-    b.q_sum[leaf - b.first_leaf] += q;
-    b.count[leaf - b.first_leaf] += 1;
+    b.q_sum[leaf - b.first_leaf] += weight * q;
+    b.count[leaf - b.first_leaf] += weight;
 }
 
 void LearnedDensity::update() {

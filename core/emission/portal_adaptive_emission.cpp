@@ -156,44 +156,49 @@ EmittedRay PortalAdaptiveEmission::sample(Rng& rng) const {
     if (portal_.portals()->empty()) return adaptive_->sample(rng);
     if (rng.uniform() >= adaptive_share_.share()) return sample_through_portals(rng);
     auto [ray, adaptive_density] = adaptive_->draw(rng);
-    ray.part = kAdaptivePart;
     std::vector<PortalCrossing> crossings;
     portal_.portals()->crossings(ray.origin, ray.direction, &crossings);
+    ray.second_cell = through_portals_leaf(ray, crossings);
     weigh(ray, adaptive_density, crossings);
     return ray;
+}
+
+uint32_t PortalAdaptiveEmission::through_portals_leaf(
+    const EmittedRay& ray, const std::vector<PortalCrossing>& crossings) const {
+    if (ray.source == Source::Surface || crossings.empty()) return LearnedDensity::kNoLeaf;
+    const int r = regions_.region_of(ray.source, -ray.direction);
+    if (r < 0) return LearnedDensity::kNoLeaf;
+    const PortalCrossing& c = crossings.front();
+    const int b = bin(r, c.triangle);
+    return learned_->leaf(b, 2 * c.u1 - 1, 2 * c.u2 - 1);
 }
 
 EmittedRay PortalAdaptiveEmission::sample_through_portals(Rng& rng) const {
     const bool learned_proposal = learned_->learned() && rng.uniform() >= defensive_;
     EmittedRay ray = learned_proposal ? propose_learned(rng) : portal_.sample(rng);
-    ray.cell = LearnedDensity::kNoLeaf;
+    ray.cell = ray.second_cell = LearnedDensity::kNoLeaf;
     if (ray.radiance.is_black()) return ray;  // a rejected proposal
     std::vector<PortalCrossing> crossings;
     const int n = portal_.portals()->crossings(ray.origin, ray.direction, &crossings);
-    if (ray.source == Source::Surface) {
-        weigh(ray, adaptive_->density(ray), crossings);
-        return ray;
-    }
     // A learned proposal through N portals is kept with probability 1/N (density 5).
-    if (learned_proposal && (n == 0 || rng.uniform() * n >= 1.0)) {
+    if (ray.source != Source::Surface && learned_proposal && (n == 0 || rng.uniform() * n >= 1.0)) {
         ray.radiance = Rgb();
         return ray;
     }
-    const int r = regions_.region_of(ray.source, -ray.direction);
-    if (r >= 0 && !crossings.empty()) {
-        const PortalCrossing& c = crossings.front();
-        const int b = bin(r, c.triangle);
-        ray.cell = learned_->leaf(b, 2 * c.u1 - 1, 2 * c.u2 - 1);
-    }
-    weigh(ray, adaptive_->density(ray), crossings);
+    ray.second_cell = through_portals_leaf(ray, crossings);
+    const AdaptiveEmission::Located adaptive = adaptive_->locate(ray);
+    ray.cell = adaptive.leaf;
+    weigh(ray, adaptive.density, crossings);
     return ray;
 }
 
+// Each learned part learns from every ray, counted as the probability that the part drew it:
+// the rays of the other parts teach it what they found where it rarely draws.
 void PortalAdaptiveEmission::feedback(const EmittedRay& ray, const RayOutcome& outcome) {
     if (portal_.portals()->empty()) return adaptive_->feedback(ray, outcome);
     adaptive_share_.record(ray.first_part_probability, outcome.sum_y2, kDrawCost + outcome.traced);
-    if (ray.part == kAdaptivePart) return adaptive_->feedback(ray, outcome);
-    learned_->record(ray.cell, outcome.sum_a2);
+    adaptive_->feedback(ray, outcome, ray.first_part_probability);
+    learned_->record(ray.second_cell, outcome.sum_a2, 1.0 - ray.first_part_probability);
 }
 
 void PortalAdaptiveEmission::end_pass() {

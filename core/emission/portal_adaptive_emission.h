@@ -9,8 +9,9 @@
 // scene, so any marking stays unbiased, and light that reaches the portals only after a
 // bounce outside (sunlit ground, reveals) or enters through unmarked openings is learned by
 // `adaptive` instead of being left to a few `uniform` rays with large weights. Each learned
-// part learns from the rays it drew, whose distribution inside its cells is the one its
-// means assume. Without portal faces it is `adaptive`.
+// part learns from every ray, weighted by the probability that it drew the ray: inside one
+// of its cells that weight is ∝ g / m, so its means stay means over the cell. Without portal
+// faces it is `adaptive`.
 #include <memory>
 
 #include "emission/adaptive_emission.h"
@@ -30,9 +31,9 @@ class PortalAdaptiveEmission : public EmissionStrategy {
     // or more of the region's error was light reflected in through a window after one bounce
     // outside, which only `adaptive` emits (20 s, 4 seeds: RMS 245 with a quarter, 126 with
     // half, 106 with three quarters); it chooses nine tenths there. Not below half: the rays'
-    // estimate cannot see the rare heavy rays it has not met, and `adaptive` learns from its
-    // own rays only, so a small share keeps itself small. Free down to a tenth, the black-
-    // exterior inner room stayed at a tenth, and an inner sensor's error grew from 3% to 8%.
+    // estimate cannot see the rare heavy rays it has not met. Free down to a tenth (when each
+    // part still learned from its own rays only), the black-exterior inner room stayed at a
+    // tenth, and an inner sensor's error grew from 3% to 8%.
     static constexpr double kLeastAdaptiveShare = 0.5, kMostAdaptiveShare = 0.9;
     // What drawing and weighing one ray costs, in rays traced (the cost MixtureShare weighs):
     // a ray took 1.0 µs plus 0.086 µs per ray it traced on the inner room, 1.4 µs plus 0.17 µs
@@ -66,9 +67,11 @@ class PortalAdaptiveEmission : public EmissionStrategy {
     // Sets the ray's flux and first_part_probability from the mixture.
     void weigh(EmittedRay& ray, double adaptive_density,
                const std::vector<PortalCrossing>& crossings) const;
+    // The learned through-portals leaf of a line (its first crossing's), kNoLeaf for none.
+    uint32_t through_portals_leaf(const EmittedRay& ray,
+                                  const std::vector<PortalCrossing>& crossings) const;
     EmittedRay propose_learned(Rng& rng) const;
     EmittedRay sample_through_portals(Rng& rng) const;
-    static constexpr uint8_t kAdaptivePart = 1;
 
     const LightSources& sources_;
     PortalEmission portal_;

@@ -189,8 +189,8 @@ bool Session::run_pass(const std::function<bool()>& stop) {
                                 (ray.flux.is_black() || !first_hits[k].found)) {
                                 if (learns)
                                     feedback.push_back({ray.cell,
-                                                        ray.part,
                                                         ray.first_part_probability,
+                                                        ray.second_cell,
                                                         {0.0, 0.0, ray.flux.is_black() ? 0 : 1}});
                                 continue;
                             }
@@ -204,8 +204,8 @@ bool Session::run_pass(const std::function<bool()>& stop) {
                             if (learns)
                                 feedback.push_back(
                                     {ray.cell,
-                                     ray.part,
                                      ray.first_part_probability,
+                                     ray.second_cell,
                                      {g_over_p > 0 ? sum_sq / (g_over_p * g_over_p) : 0.0, sum_sq,
                                       traced}});
                         }
@@ -295,8 +295,8 @@ bool Session::run_pass(const std::function<bool()>& stop) {
         EmittedRay ray;
         for (const RayFeedback& f : chunk) {
             ray.cell = f.cell;
-            ray.part = f.part;
             ray.first_part_probability = f.first_part_probability;
+            ray.second_cell = f.second_cell;
             strategy_->feedback(ray, f.outcome);
         }
         chunk.clear();

@@ -110,8 +110,8 @@ class Session {
     // One ray's feedback for the emission strategy, given to it after the pass.
     struct RayFeedback {
         uint32_t cell;
-        uint8_t part;
         float first_part_probability;
+        uint32_t second_cell;
         RayOutcome outcome;
     };
     std::vector<std::vector<RayFeedback>> chunk_feedback_;

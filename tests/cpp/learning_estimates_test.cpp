@@ -1,6 +1,7 @@
 // The estimates learning rests on: shrunk leaf means (PositionTree::shrunk_means), what a
-// split does to them, and the relative feedback weights (FeedbackWeights::relative), against
-// hand-computed values, and the feedback of a split ray (RayScratch::set_copies).
+// split does to them, a mixture's rays counted by their part's probability, and the relative
+// feedback weights (FeedbackWeights::relative), against hand-computed values, and the
+// feedback of a split ray (RayScratch::set_copies).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -55,6 +56,13 @@ TEST(ShrunkMeans, ASplitLeafsSamplesStayWithItsNodeAndItsChildrenStartFromItsMea
     EXPECT_DOUBLE_EQ(tree.held_count(), 12);
 }
 
+// The fraction of n draws that land in bin 0.
+double share_of_bin0(const LearnedDensity& density, Rng& rng, int n) {
+    int in_bin0 = 0;
+    for (int k = 0; k < n; ++k) in_bin0 += density.sample(rng).bin == 0;
+    return static_cast<double>(in_bin0) / n;
+}
+
 TEST(LearnedDensity, BinsShareAsEquationSevenAndKeepItWhenLeavesSplit) {
     // Two bins of equal weight and equal mean Q over their area: bin 0's all in one of its 16
     // leaves (16 there), bin 1's spread evenly (1 everywhere). (7) gives every leaf
@@ -73,9 +81,7 @@ TEST(LearnedDensity, BinsShareAsEquationSevenAndKeepItWhenLeavesSplit) {
     Rng rng(1, 2);
     const int n = 200000;
     auto expect_share = [&] {
-        int in_bin0 = 0;
-        for (int k = 0; k < n; ++k) in_bin0 += density.sample(rng).bin == 0;
-        EXPECT_NEAR(static_cast<double>(in_bin0) / n, 0.2, 4 * std::sqrt(0.2 * 0.8 / n));
+        EXPECT_NEAR(share_of_bin0(density, rng, n), 0.2, 4 * std::sqrt(0.2 * 0.8 / n));
     };
     density.update();  // learns the values that decide the splits
     expect_share();
@@ -84,6 +90,32 @@ TEST(LearnedDensity, BinsShareAsEquationSevenAndKeepItWhenLeavesSplit) {
     ASSERT_GT(density.leaf_count(), leaves);
     ASSERT_TRUE(density.learned());  // the samples the split leaves held still count
     expect_share();
+}
+
+TEST(LearnedDensity, AMixturesRaysCountedAsTheirPartsProbabilityGiveTheMeanOverALeaf) {
+    // Bin 0's rays come from a mixture: half from this density (uniform over a leaf), half
+    // from another part that draws only the left half of each leaf, where Q is 1 (0 on the
+    // right). Per unit of the leaf's area the mixture's density is 3/2 on the left and 1/2 on
+    // the right, so three rays land left for one right, and this part drew a left ray with
+    // probability (1/2) / (3/2) = 1/3, a right one with 1. Counted so, the leaf's mean is the
+    // mean over its area, 1/2, as in bin 1 (Q = 1/2 everywhere, its own rays): equal shares.
+    // Counted as whole rays, bin 0's mean would read 3/4 and its share 0.55.
+    LearnedDensity::Settings settings;
+    settings.prior_samples = 0;
+    LearnedDensity density({1.0, 1.0}, settings);
+    for (int i = 0; i < 4; ++i)
+        for (int j = 0; j < 4; ++j)
+            for (int r = 0; r < 100; ++r) {
+                const uint32_t mixed = density.leaf(0, -0.75 + 0.5 * i, -0.75 + 0.5 * j);
+                for (int left = 0; left < 3; ++left) density.record(mixed, 1.0, 1.0 / 3.0);
+                density.record(mixed, 0.0, 1.0);
+                const uint32_t own = density.leaf(1, -0.75 + 0.5 * i, -0.75 + 0.5 * j);
+                for (int k = 0; k < 4; ++k) density.record(own, 0.5);
+            }
+    density.update();
+    Rng rng(3, 4);
+    const int n = 200000;
+    EXPECT_NEAR(share_of_bin0(density, rng, n), 0.5, 4 * std::sqrt(0.25 / n));
 }
 
 TEST(FeedbackWeights, StartAtZeroSoNothingIsLearnedBeforeAnEstimate) {
