@@ -1,5 +1,6 @@
 #include "transport/portal_bounce.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "math/frame.h"
@@ -43,6 +44,10 @@ PortalBounce::PortalBounce(const Portals& portals) : portals_(portals) {
         normal_y_.push_back(t.normal.y);
         normal_z_.push_back(t.normal.z);
         area_.push_back(t.area);
+        double r2 = 0;
+        for (Vec3 corner : {t.a, t.b, t.c})
+            r2 = std::max(r2, dot(corner - centre, corner - centre));
+        bound_radius2_.push_back(r2 * (1 + 1e-6));
     }
 }
 
@@ -69,6 +74,10 @@ double PortalBounce::portal_pdf(Vec3 x, Vec3 direction, const std::vector<double
     double pdf = 0;
     for (std::size_t k = 0; k < triangles.size(); ++k) {
         if (weights[k] == 0) continue;
+        // Most lines pass wide of most triangles: their bounding spheres reject them first.
+        const Vec3 to_centre{centre_x_[k] - x.x, centre_y_[k] - x.y, centre_z_[k] - x.z};
+        const double along = dot(to_centre, direction), distance2 = dot(to_centre, to_centre);
+        if (distance2 - along * along > bound_radius2_[k] + 1e-12 * distance2) continue;
         const PortalTriangle& t = triangles[k];
         const double d = distance_to(t, x, direction);
         if (d > 0)

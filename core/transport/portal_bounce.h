@@ -52,6 +52,7 @@ class PortalBounce {
 
     const Portals& portals_;
     std::vector<double> centre_x_, centre_y_, centre_z_, normal_x_, normal_y_, normal_z_, area_;
+    std::vector<double> bound_radius2_;  // squared radius of a sphere about the centre holding it
 };
 
 }  // namespace fenestra
