@@ -56,8 +56,8 @@ class LearnedDensity {
     Draw sample(Rng& rng) const;
 
     // Between passes: adds one ray's Q to its leaf, as `weight` samples. A ray drawn by this
-    // density is one; a mixture's ray counts as the probability that this part drew it, so the
-    // leaf's mean stays the mean over the leaf (each part's density is ∝ w within a leaf).
+    // density is one; a mixture's ray counts as the probability that this part drew it, so
+    // that in expectation a leaf's sums are those of the part's own draws.
     void record(uint32_t leaf, double q, double weight = 1.0);
     // Between passes, after the records: refines, rebuilds the sampling tables.
     void update();

@@ -9,9 +9,9 @@
 // scene, so any marking stays unbiased, and light that reaches the portals only after a
 // bounce outside (sunlit ground, reveals) or enters through unmarked openings is learned by
 // `adaptive` instead of being left to a few `uniform` rays with large weights. Each learned
-// part learns from every ray, weighted by the probability that it drew the ray: inside one
-// of its cells that weight is ∝ g / m, so its means stay means over the cell. Without portal
-// faces it is `adaptive`.
+// part learns from every ray, weighted by the probability that it drew the ray, so that a
+// cell's rays count in expectation as many as the part's own draws there and its mean is, in
+// expectation, the one its own rays give. Without portal faces it is `adaptive`.
 #include <memory>
 
 #include "emission/adaptive_emission.h"

@@ -74,7 +74,8 @@ double PortalBounce::portal_pdf(Vec3 x, Vec3 direction, const std::vector<double
     double pdf = 0;
     for (std::size_t k = 0; k < triangles.size(); ++k) {
         if (weights[k] == 0) continue;
-        // Most lines pass wide of most triangles: their bounding spheres reject them first.
+        // Most lines pass wide of most triangles: their bounding spheres reject them first
+        // (`direction` is unit; the slack on the radius and the distance covers rounding).
         const Vec3 to_centre{centre_x_[k] - x.x, centre_y_[k] - x.y, centre_z_[k] - x.z};
         const double along = dot(to_centre, direction), distance2 = dot(to_centre, to_centre);
         if (distance2 - along * along > bound_radius2_[k] + 1e-12 * distance2) continue;

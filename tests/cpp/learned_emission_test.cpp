@@ -1,7 +1,8 @@
 // The learned strategies (adaptive, portal+adaptive) after training on synthetic feedback, and
 // uniform's batches: every ray's weight times the density the strategy reports is the
 // source's radiance, and the mean weight of rays through a window is the daylight flux
-// through it, as for uniform's single draws.
+// through it, as for uniform's single draws. `adaptive` also learns from rays that another
+// strategy drew, as a mixture's part does.
 #include <gtest/gtest.h>
 
 #include <memory>
@@ -9,6 +10,7 @@
 
 #include "emission/adaptive_emission.h"
 #include "emission/portal_adaptive_emission.h"
+#include "emission/portal_emission.h"
 #include "emission/uniform_emission.h"
 #include "scene/scene.h"
 
@@ -167,6 +169,43 @@ TEST_F(LearnedEmission, AdaptiveWeightsAreExact) {
 TEST_F(LearnedEmission, PortalAdaptiveWeightsAreExact) {
     PortalAdaptiveEmission em(*sources_, PortalAdaptiveEmission::kDefaultDefensive);
     expect_consistent(em, *sources_, 12);
+}
+
+// Taught only by `portal`'s rays (located in its leaves, each counted as the ratio of its
+// densities, as a mixture's part counts them), with light only through the window, `adaptive`
+// sends its own draws through the window several times as often as before it learned.
+TEST_F(LearnedEmission, AdaptiveLearnsFromAnotherStrategysRays) {
+    AdaptiveEmission em(*sources_, AdaptiveEmission::kDefaultDefensive);
+    const PortalEmission portal(*sources_, PortalEmission::kDefaultDefensive);
+    Rng rng(21, 1);
+    auto fraction_through_window = [&] {
+        const int n = 100000;
+        int through = 0;
+        for (int k = 0; k < n; ++k) {
+            const EmittedRay ray = em.sample(rng);
+            through += ray.source != Source::Surface && through_window(ray);
+        }
+        return static_cast<double>(through) / n;
+    };
+    const double before = fraction_through_window();
+    for (int pass = 0; pass < 8; ++pass) {
+        for (int k = 0; k < 20000; ++k) {
+            EmittedRay ray = portal.sample(rng);
+            if (ray.radiance.is_black() || ray.source == Source::Surface) continue;
+            const AdaptiveEmission::Located here = em.locate(ray);
+            ray.cell = here.leaf;
+            const double q = through_window(ray) ? 100.0 : 0.0;
+            em.feedback(ray, {q, 0.0, 1}, here.density / portal.density(ray));
+        }
+        em.end_pass();
+    }
+    const double after = fraction_through_window();
+    std::printf("    adaptive's draws through the window: %.4f before, %.4f after\n", before,
+                after);
+    ASSERT_GT(before, 0.0);
+    // Not learning leaves `before`; 8.6x measured (0.016 -> 0.137), the window being a small
+    // part of the leaves it straddles after 8 refinements.
+    EXPECT_GT(after, 4 * before);
 }
 
 }  // namespace
