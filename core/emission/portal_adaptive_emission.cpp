@@ -68,7 +68,8 @@ PortalAdaptiveEmission::PortalAdaptiveEmission(const LightSources& sources, doub
 }
 
 double PortalAdaptiveEmission::learned_density(const EmittedRay& ray,
-                                               const std::vector<PortalCrossing>& crossings) const {
+                                               const std::vector<PortalCrossing>& crossings,
+                                               uint32_t first_leaf) const {
     if (crossings.empty() || !learned_->learned()) return 0.0;
     const Vec3 v = -ray.direction;
     const int r = regions_.region_of(ray.source, v);
@@ -83,7 +84,9 @@ double PortalAdaptiveEmission::learned_density(const EmittedRay& ray,
         const double cos_t = std::abs(dot(v, tri.normal));
         if (cos_t <= 0) continue;
         const int b = bin(r, c.triangle);
-        const double learned = learned_->density(b, learned_->leaf(b, 2 * c.u1 - 1, 2 * c.u2 - 1));
+        const uint32_t leaf =
+            &c == &crossings.front() ? first_leaf : learned_->leaf(b, 2 * c.u1 - 1, 2 * c.u2 - 1);
+        const double learned = learned_->density(b, leaf);
         if (learned == 0) continue;
         const double direction = r == regions_.sun_region()
                                      ? regions_.density(r, v)
@@ -94,22 +97,25 @@ double PortalAdaptiveEmission::learned_density(const EmittedRay& ray,
     return sum / static_cast<double>(crossings.size());
 }
 
-double PortalAdaptiveEmission::through_portals_density(
-    const EmittedRay& ray, const std::vector<PortalCrossing>& crossings) const {
+double PortalAdaptiveEmission::through_portals_density(const EmittedRay& ray,
+                                                       const std::vector<PortalCrossing>& crossings,
+                                                       uint32_t first_leaf) const {
     const double portal = portal_.density(ray, static_cast<int>(crossings.size()));
     if (!learned_->learned() || ray.source == Source::Surface) return portal;
-    return defensive_ * portal + (1 - defensive_) * learned_density(ray, crossings);
+    return defensive_ * portal + (1 - defensive_) * learned_density(ray, crossings, first_leaf);
 }
 
 double PortalAdaptiveEmission::mixture(const EmittedRay& ray, double adaptive_density,
-                                       const std::vector<PortalCrossing>& crossings) const {
+                                       const std::vector<PortalCrossing>& crossings,
+                                       uint32_t first_leaf) const {
     const double a = adaptive_share_.share();
-    return a * adaptive_density + (1 - a) * through_portals_density(ray, crossings);
+    return a * adaptive_density + (1 - a) * through_portals_density(ray, crossings, first_leaf);
 }
 
 void PortalAdaptiveEmission::weigh(EmittedRay& ray, double adaptive_density,
                                    const std::vector<PortalCrossing>& crossings) const {
-    const double m = mixture(ray, adaptive_density, crossings);
+    ray.second_cell = through_portals_leaf(ray, crossings);
+    const double m = mixture(ray, adaptive_density, crossings, ray.second_cell);
     ray.flux = m > 0 ? ray.radiance / m : Rgb();
     ray.first_part_probability =
         m > 0 ? static_cast<float>(adaptive_share_.share() * adaptive_density / m) : 0.0f;
@@ -119,7 +125,7 @@ double PortalAdaptiveEmission::density(const EmittedRay& ray) const {
     if (portal_.portals()->empty()) return adaptive_->density(ray);
     std::vector<PortalCrossing> crossings;
     portal_.portals()->crossings(ray.origin, ray.direction, &crossings);
-    return mixture(ray, adaptive_->density(ray), crossings);
+    return mixture(ray, adaptive_->density(ray), crossings, through_portals_leaf(ray, crossings));
 }
 
 EmittedRay PortalAdaptiveEmission::propose_learned(Rng& rng) const {
@@ -158,7 +164,6 @@ EmittedRay PortalAdaptiveEmission::sample(Rng& rng) const {
     auto [ray, adaptive_density] = adaptive_->draw(rng);
     std::vector<PortalCrossing> crossings;
     portal_.portals()->crossings(ray.origin, ray.direction, &crossings);
-    ray.second_cell = through_portals_leaf(ray, crossings);
     weigh(ray, adaptive_density, crossings);
     return ray;
 }
@@ -185,7 +190,6 @@ EmittedRay PortalAdaptiveEmission::sample_through_portals(Rng& rng) const {
         ray.radiance = Rgb();
         return ray;
     }
-    ray.second_cell = through_portals_leaf(ray, crossings);
     const AdaptiveEmission::Located adaptive = adaptive_->locate(ray);
     ray.cell = adaptive.leaf;
     weigh(ray, adaptive.density, crossings);

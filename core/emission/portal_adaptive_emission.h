@@ -55,16 +55,18 @@ class PortalAdaptiveEmission : public EmissionStrategy {
     int bin(int region, uint32_t triangle) const {
         return region * static_cast<int>(triangles_) + static_cast<int>(triangle);
     }
-    // Learned density of a daylight line, given the portal crossings it makes.
-    double learned_density(const EmittedRay& ray,
-                           const std::vector<PortalCrossing>& crossings) const;
+    // Learned density of a daylight line, given the portal crossings it makes and the leaf of
+    // the first (through_portals_leaf).
+    double learned_density(const EmittedRay& ray, const std::vector<PortalCrossing>& crossings,
+                           uint32_t first_leaf) const;
     // The density of the part that emits through the portals: `portal` and the learned one.
     // The whole strategy's density from the adaptive part's and the crossings.
     double mixture(const EmittedRay& ray, double adaptive_density,
-                   const std::vector<PortalCrossing>& crossings) const;
+                   const std::vector<PortalCrossing>& crossings, uint32_t first_leaf) const;
     double through_portals_density(const EmittedRay& ray,
-                                   const std::vector<PortalCrossing>& crossings) const;
-    // Sets the ray's flux and first_part_probability from the mixture.
+                                   const std::vector<PortalCrossing>& crossings,
+                                   uint32_t first_leaf) const;
+    // Sets the ray's flux, first_part_probability and second_cell from the mixture.
     void weigh(EmittedRay& ray, double adaptive_density,
                const std::vector<PortalCrossing>& crossings) const;
     // The learned through-portals leaf of a line (its first crossing's), kNoLeaf for none.
