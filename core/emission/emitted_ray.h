@@ -7,6 +7,9 @@ namespace fenestra {
 
 enum class Source : uint8_t { Sky, Sun, Surface };
 
+// A cell index that names no cell: feedback to it is dropped.
+inline constexpr uint32_t kNoCell = 0xFFFFFFFF;
+
 // One forward ray as an emission strategy draws it.
 // Built field by field in order by UniformEmission::sample_daylight: keep it in step when the
 // fields change.
@@ -23,7 +26,9 @@ struct EmittedRay {
     // A two-part mixture a p_1 + (1 - a) p_2: a p_1 / m, the probability that part 1 drew a ray
     // on this line, for choosing a from the feedback (MixtureShare).
     float first_part_probability = 0;
-    uint32_t second_cell = 0;  // a two-part mixture's `cell` for its second part
+    // A two-part mixture's `cell` for its second part; none unless the mixture sets it, so a
+    // path that forgets to cannot teach a real cell.
+    uint32_t second_cell = kNoCell;
     double flux_luminance() const { return flux.luminance(); }
 };
 

@@ -18,6 +18,7 @@
 #include <utility>
 #include <vector>
 
+#include "emission/emitted_ray.h"
 #include "emission/position_tree.h"
 #include "math/distribution.h"
 #include "math/rng.h"
@@ -36,7 +37,7 @@ class LearnedDensity {
         // how long a sparse leaf trusts its neighbourhood over its own zeros.
         double prior_samples = 16;
     };
-    static constexpr uint32_t kNoLeaf = 0xFFFFFFFF;
+    static constexpr uint32_t kNoLeaf = kNoCell;
 
     // bin_weights: the prior w_b of each bin (e.g. the flux it stands for).
     LearnedDensity(std::vector<double> bin_weights, Settings settings);

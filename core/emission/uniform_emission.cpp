@@ -69,9 +69,9 @@ void UniformEmission::sample_daylight(Source source, Rng& rng, EmittedRay* rays,
                 d.luminance * sources_.sky_cell_inverse_density(cell) * sky_flux_scale_;
             // Every field written (the caller's buffer holds old rays), the origin below: not
             // `EmittedRay{}` and then the fields, whose zeroing was a sixth of this function.
-            rays[i] = {{},          -d.v, Rgb(flux), Rgb(d.luminance),
-                       Source::Sky, 0,    0,         static_cast<uint32_t>(cell),
-                       0.0f,        0};
+            rays[i] = {{},          -d.v,   Rgb(flux), Rgb(d.luminance),
+                       Source::Sky, 0,      0,         static_cast<uint32_t>(cell),
+                       0.0f,        kNoCell};
         }
     } else {
         Vec3 disc[Capacity];
@@ -86,7 +86,7 @@ void UniformEmission::sample_daylight(Source source, Rng& rng, EmittedRay* rays,
                        0,
                        0,
                        0.0f,
-                       0};
+                       kNoCell};
     }
     Vec3 disk[Capacity];
     sample_disk(rng, disk, n);
