@@ -40,11 +40,13 @@ double synthetic_q(const EmittedRay& ray, Vec3 centre) {
     return ray.origin.x > centre.x ? 100.0 : 1.0;
 }
 
-void train(EmissionStrategy& em, Vec3 centre, int passes, Rng& rng) {
+// Passes of 20k of the strategy's own rays, each fed back the Q that `q_of` gives it.
+template <class Q>
+void train(EmissionStrategy& em, int passes, Rng& rng, Q q_of) {
     for (int p = 0; p < passes; ++p) {
         for (int k = 0; k < 20000; ++k) {
             const EmittedRay ray = em.sample(rng);
-            const double q = ray.flux.is_black() ? 0.0 : synthetic_q(ray, centre);
+            const double q = ray.flux.is_black() ? 0.0 : q_of(ray);
             const double g_over_p = ray.flux.luminance();
             em.feedback(ray, {q, q * g_over_p * g_over_p, 1});
         }
@@ -58,6 +60,15 @@ bool through_window(const EmittedRay& ray) {
     const double t = -ray.origin.y / ray.direction.y;
     const Vec3 p = ray.origin + ray.direction * t;
     return p.x >= 1 && p.x <= 2.5 && p.z >= 1 && p.z <= 2.2;
+}
+
+// The fraction of 100k of the strategy's own draws that `accept` accepts.
+template <class Accept>
+double fraction_of_draws(const EmissionStrategy& em, Rng& rng, Accept accept) {
+    const int n = 100000;
+    int accepted = 0;
+    for (int k = 0; k < n; ++k) accepted += accept(em.sample(rng));
+    return static_cast<double>(accepted) / n;
 }
 
 struct Check {
@@ -107,7 +118,8 @@ class LearnedEmission : public ::testing::Test {
 
 void expect_consistent(EmissionStrategy& em, const LightSources& sources, uint64_t seed) {
     Rng rng(seed, 1);
-    train(em, sources.scene().center(), 6, rng);
+    const Vec3 centre = sources.scene().center();
+    train(em, 6, rng, [&](const EmittedRay& ray) { return synthetic_q(ray, centre); });
     ASSERT_GT(em.state().size(), 0u);
     const Check learned = sample_and_check(em, rng, 400000);
     EXPECT_EQ(learned.bad_weight, 0) << "of " << learned.samples;
@@ -178,16 +190,10 @@ TEST_F(LearnedEmission, AdaptiveLearnsFromAnotherStrategysRays) {
     AdaptiveEmission em(*sources_, AdaptiveEmission::kDefaultDefensive);
     const PortalEmission portal(*sources_, PortalEmission::kDefaultDefensive);
     Rng rng(21, 1);
-    auto fraction_through_window = [&] {
-        const int n = 100000;
-        int through = 0;
-        for (int k = 0; k < n; ++k) {
-            const EmittedRay ray = em.sample(rng);
-            through += ray.source != Source::Surface && through_window(ray);
-        }
-        return static_cast<double>(through) / n;
+    auto daylight_through_window = [](const EmittedRay& ray) {
+        return ray.source != Source::Surface && through_window(ray);
     };
-    const double before = fraction_through_window();
+    const double before = fraction_of_draws(em, rng, daylight_through_window);
     for (int pass = 0; pass < 8; ++pass) {
         for (int k = 0; k < 20000; ++k) {
             EmittedRay ray = portal.sample(rng);
@@ -199,13 +205,36 @@ TEST_F(LearnedEmission, AdaptiveLearnsFromAnotherStrategysRays) {
         }
         em.end_pass();
     }
-    const double after = fraction_through_window();
+    const double after = fraction_of_draws(em, rng, daylight_through_window);
     std::printf("    adaptive's draws through the window: %.4f before, %.4f after\n", before,
                 after);
     ASSERT_GT(before, 0.0);
     // Not learning leaves `before`; 8.6x measured (0.016 -> 0.137), the window being a small
     // part of the leaves it straddles after 8 refinements.
     EXPECT_GT(after, 4 * before);
+}
+
+// Light only along lines that cross no portal (onto a patch of the floor outside): of the
+// learned parts of `portal+adaptive` only `adaptive` draws such lines, so its records there
+// weigh nearly 1 (the probability that it drew them; the rest is `portal`'s uniform share).
+// Its draws onto the patch rose 45-52x over seeds 22-25; with the two parts' weights
+// swapped, 5.3x.
+TEST_F(LearnedEmission, PortalAdaptiveLearnsLightThatCrossesNoPortal) {
+    PortalAdaptiveEmission em(*sources_, PortalAdaptiveEmission::kDefaultDefensive);
+    auto onto_patch = [](const EmittedRay& ray) {
+        if (ray.radiance.is_black() || ray.source == Source::Surface || ray.direction.z >= 0)
+            return false;
+        const Vec3 p = ray.origin + ray.direction * (-ray.origin.z / ray.direction.z);
+        return p.x >= 5 && p.x <= 6 && p.y >= -4 && p.y <= -3;
+    };
+    Rng rng(22, 1);
+    const double before = fraction_of_draws(em, rng, onto_patch);
+    train(em, 8, rng, [&](const EmittedRay& ray) { return onto_patch(ray) ? 100.0 : 0.0; });
+    const double after = fraction_of_draws(em, rng, onto_patch);
+    std::printf("    portal+adaptive's draws onto the patch: %.4f before, %.4f after\n", before,
+                after);
+    ASSERT_GT(before, 0.0);
+    EXPECT_GT(after, 15 * before);
 }
 
 }  // namespace
