@@ -31,8 +31,8 @@ class PortalEmission : public EmissionStrategy {
     }
     double density(const EmittedRay& ray) const override;
     // The same for a ray whose line is known to cross `crossings` portal triangles, for
-    // mixtures that have counted them already. Only whether the count is 0 matters (so a
-    // capped count does), and not at all for an emitting surface's ray.
+    // mixtures that have counted them already. Only whether the count is 0 matters, and not
+    // at all for an emitting surface's ray.
     double density(const EmittedRay& ray, int crossings) const;
     std::vector<std::string> warnings() const override { return warnings_; }
     const Portals* portals() const override { return &portals_; }

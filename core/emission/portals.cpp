@@ -66,26 +66,39 @@ std::vector<std::vector<int>> qhull_facets(const std::vector<double>& coords, in
     return facets;
 }
 
-// Counts distinct portal triangles along a ray; hits are rejected so traversal visits all.
+// Collects the distinct portal triangles along a ray (Embree may report one twice); hits are
+// rejected so traversal visits all. Every one is kept: a learned density through the portals
+// sums a term per crossed triangle, so a line through more than the few that fit in place
+// must still list them all.
 struct CountingContext {
-    RTCIntersectContext context;  // first, so Embree's pointer is also ours
-    std::array<PortalCrossing, Portals::kMaxCrossings> seen;
+    RTCIntersectContext context;         // first, so Embree's pointer is also ours
+    static constexpr int kInPlace = 16;  // most lines cross far fewer: no allocation for them
+    std::array<PortalCrossing, kInPlace> first;
+    std::vector<PortalCrossing> more;
     int count = 0;
+
+    bool has(unsigned triangle) const {
+        auto same = [triangle](const PortalCrossing& c) { return c.triangle == triangle; };
+        return std::any_of(first.begin(), first.begin() + std::min(count, kInPlace), same) ||
+               std::any_of(more.begin(), more.end(), same);
+    }
+    void add(const PortalCrossing& c) {
+        if (count < kInPlace)
+            first[count] = c;
+        else
+            more.push_back(c);
+        ++count;
+    }
 };
 
 void count_hit(const RTCFilterFunctionNArguments* args) {
     auto* ctx = reinterpret_cast<CountingContext*>(args->context);
     const unsigned prim = RTCHitN_primID(args->hit, args->N, 0);
-    const int known = std::min(ctx->count, Portals::kMaxCrossings);
-    if (std::none_of(ctx->seen.begin(), ctx->seen.begin() + known,
-                     [prim](const PortalCrossing& c) { return c.triangle == prim; })) {
-        if (ctx->count < Portals::kMaxCrossings) {
-            // Embree's (u, v) weigh corners b and c; sample_point's (u1, u2) invert that map.
-            const double u = RTCHitN_u(args->hit, args->N, 0), v = RTCHitN_v(args->hit, args->N, 0);
-            const double s = std::clamp(u + v, 0.0, 1.0);
-            ctx->seen[ctx->count] = {prim, s * s, s > 0 ? std::clamp(u / s, 0.0, 1.0) : 0.0};
-        }
-        ++ctx->count;
+    if (!ctx->has(prim)) {
+        // Embree's (u, v) weigh corners b and c; sample_point's (u1, u2) invert that map.
+        const double u = RTCHitN_u(args->hit, args->N, 0), v = RTCHitN_v(args->hit, args->N, 0);
+        const double s = std::clamp(u + v, 0.0, 1.0);
+        ctx->add({prim, s * s, s > 0 ? std::clamp(u / s, 0.0, 1.0) : 0.0});
     }
     args->valid[0] = 0;
 }
@@ -261,7 +274,9 @@ int Portals::crossings(Vec3 ray_origin, Vec3 direction, std::vector<PortalCrossi
     RTCRayHit rh = embree_ray(origin, direction, 0.0, std::numeric_limits<double>::infinity());
     rtcIntersect1(rtc_scene_.get(), &ctx.context, &rh);
     if (where) {
-        where->assign(ctx.seen.begin(), ctx.seen.begin() + std::min(ctx.count, kMaxCrossings));
+        where->assign(ctx.first.begin(),
+                      ctx.first.begin() + std::min(ctx.count, CountingContext::kInPlace));
+        where->insert(where->end(), ctx.more.begin(), ctx.more.end());
         // Traversal order is Embree's; sorting makes "the first crossing" a fixed choice.
         std::sort(where->begin(), where->end(),
                   [](const PortalCrossing& a, const PortalCrossing& b) {

@@ -43,7 +43,6 @@ class Portals {
     const std::vector<std::string>& warnings() const { return warnings_; }
     double total_area() const { return total_area_; }
     const std::vector<PortalPlane>& planes() const { return planes_; }
-    static constexpr int kMaxCrossings = 16;
 
     // A(v) = Σ_t S_t |v·n_t|: the portals' projected area seen from direction v.
     double projected_area(Vec3 v) const;
@@ -53,7 +52,7 @@ class Portals {
     // A point uniform on triangle t.
     Vec3 sample_point(std::size_t t, double u1, double u2) const;
     // N(x, v): how many portal triangles the line through `origin` along `direction` crosses;
-    // the first kMaxCrossings of them, lowest triangle first, go to `where` when given.
+    // all of them, lowest triangle first, go to `where` when given.
     int crossings(Vec3 origin, Vec3 direction, std::vector<PortalCrossing>* where = nullptr) const;
     // Whether the segment from `origin` along unit `direction` up to `distance` crosses one.
     bool crosses(Vec3 origin, Vec3 direction, double distance) const;

@@ -1176,5 +1176,35 @@ TEST(PortalSampling, MeanFluxThroughOverlappingWindowsSun) {
     }
 }
 
+// A line through 20 panes in a row (a glazed corridor) crosses 20 portal triangles: the count
+// and the list hold every one, each once, lowest triangle first, with the crossing's place on
+// its triangle. (The list used to stop at 16, and `portal+adaptive` averaged its learned
+// density over those alone.)
+TEST(PortalSampling, CrossingsListEveryTriangleOnTheLine) {
+    std::vector<Rect> panes;
+    for (int k = 0; k < 20; ++k)
+        panes.push_back({"pane" + std::to_string(k),
+                         {0, 0.5 * k, 0.5},
+                         {2, 0, 0},
+                         {0, 0, 1},
+                         PortalTag::Window});
+    const World w = make_world(panes, cie_sky(), std::nullopt, 0.1);
+    const Portals& portals = *w.emission->portals();
+    std::vector<PortalCrossing> where;
+    // Off the quads' diagonals, so the line meets one triangle of each.
+    const int n = portals.crossings({0.7, -5, 0.8}, {0, 1, 0}, &where);
+    EXPECT_EQ(n, 20);
+    ASSERT_EQ(where.size(), 20u);
+    for (std::size_t k = 0; k < where.size(); ++k) {
+        if (k > 0) {
+            EXPECT_LT(where[k - 1].triangle, where[k].triangle);
+        }
+        const Vec3 p = portals.sample_point(where[k].triangle, where[k].u1, where[k].u2);
+        EXPECT_NEAR(p.x, 0.7, 1e-5);
+        EXPECT_NEAR(p.z, 0.8, 1e-5);
+    }
+    EXPECT_EQ(portals.crossings({0.7, -5, 0.8}, {0, 1, 0}), 20);
+}
+
 }  // namespace
 }  // namespace fenestra
