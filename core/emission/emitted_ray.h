@@ -20,14 +20,14 @@ struct EmittedRay {
     Rgb flux;
     Rgb radiance;  // g: the source's own radiance along the ray
     Source source = Source::Sky;
-    uint32_t triangle = 0;  // Surface: the emitting triangle
-    uint32_t emitter = 0;   // Surface: its index among the scene's emitting triangles
-    uint32_t cell = 0;      // strategy-specific index for feedback
+    uint32_t triangle = 0;    // Surface: the emitting triangle
+    uint32_t emitter = 0;     // Surface: its index among the scene's emitting triangles
+    uint32_t cell = kNoCell;  // strategy-specific index for feedback
     // A two-part mixture a p_1 + (1 - a) p_2: a p_1 / m, the probability that part 1 drew a ray
     // on this line, for choosing a from the feedback (MixtureShare).
     float first_part_probability = 0;
-    // A two-part mixture's `cell` for its second part; none unless the mixture sets it, so a
-    // path that forgets to cannot teach a real cell.
+    // A two-part mixture's `cell` for its second part. Both cells name none until a strategy
+    // sets them, so a path that forgets to cannot teach a real one.
     uint32_t second_cell = kNoCell;
     double flux_luminance() const { return flux.luminance(); }
 };

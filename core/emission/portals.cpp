@@ -10,6 +10,7 @@ extern "C" {
 #include <map>
 #include <numeric>
 #include <stdexcept>
+#include <type_traits>
 
 #include "math/frame.h"
 #include "math/sampling.h"
@@ -70,7 +71,7 @@ std::vector<std::vector<int>> qhull_facets(const std::vector<double>& coords, in
 // rejected so traversal visits all. Every one is kept: a learned density through the portals
 // sums a term per crossed triangle, so a line through more than the few that fit in place
 // must still list them all.
-struct CountingContext {
+struct CrossingsContext {
     RTCIntersectContext context;         // first, so Embree's pointer is also ours
     static constexpr int kInPlace = 16;  // most lines cross far fewer: no allocation for them
     std::array<PortalCrossing, kInPlace> first;
@@ -90,9 +91,11 @@ struct CountingContext {
         ++count;
     }
 };
+// Embree hands the filter its own context's address: ours must start with it.
+static_assert(std::is_standard_layout_v<CrossingsContext>);
 
-void count_hit(const RTCFilterFunctionNArguments* args) {
-    auto* ctx = reinterpret_cast<CountingContext*>(args->context);
+void collect_hit(const RTCFilterFunctionNArguments* args) {
+    auto* ctx = reinterpret_cast<CrossingsContext*>(args->context);
     const unsigned prim = RTCHitN_primID(args->hit, args->N, 0);
     if (!ctx->has(prim)) {
         // Embree's (u, v) weigh corners b and c; sample_point's (u1, u2) invert that map.
@@ -140,7 +143,7 @@ Portals::Portals(const Scene& scene) {
             ib[3 * t + k] = static_cast<uint32_t>(3 * t + k);
         }
     }
-    rtcSetGeometryIntersectFilterFunction(geom, count_hit);
+    rtcSetGeometryIntersectFilterFunction(geom, collect_hit);
     rtcCommitGeometry(geom);
     rtcAttachGeometry(rtc_scene_.get(), geom);
     rtcReleaseGeometry(geom);
@@ -269,13 +272,13 @@ Vec3 Portals::sample_point(std::size_t t, double u1, double u2) const {
 
 int Portals::crossings(Vec3 ray_origin, Vec3 direction, std::vector<PortalCrossing>* where) const {
     const Vec3 origin = ray_origin - origin_;
-    CountingContext ctx;
+    CrossingsContext ctx;
     rtcInitIntersectContext(&ctx.context);
     RTCRayHit rh = embree_ray(origin, direction, 0.0, std::numeric_limits<double>::infinity());
     rtcIntersect1(rtc_scene_.get(), &ctx.context, &rh);
     if (where) {
         where->assign(ctx.first.begin(),
-                      ctx.first.begin() + std::min(ctx.count, CountingContext::kInPlace));
+                      ctx.first.begin() + std::min(ctx.count, CrossingsContext::kInPlace));
         where->insert(where->end(), ctx.more.begin(), ctx.more.end());
         // Traversal order is Embree's; sorting makes "the first crossing" a fixed choice.
         std::sort(where->begin(), where->end(),

@@ -2,7 +2,7 @@
 // uniform's batches: every ray's weight times the density the strategy reports is the
 // source's radiance, and the mean weight of rays through a window is the daylight flux
 // through it, as for uniform's single draws. `adaptive` also learns from rays that another
-// strategy drew, as a mixture's part does.
+// strategy drew, as a mixture's part does, and within `portal+adaptive` with its own weight.
 #include <gtest/gtest.h>
 
 #include <memory>
@@ -214,11 +214,11 @@ TEST_F(LearnedEmission, AdaptiveLearnsFromAnotherStrategysRays) {
     EXPECT_GT(after, 4 * before);
 }
 
-// Light only along lines that cross no portal (onto a patch of the floor outside): of the
-// learned parts of `portal+adaptive` only `adaptive` draws such lines, so its records there
-// weigh nearly 1 (the probability that it drew them; the rest is `portal`'s uniform share).
-// Its draws onto the patch rose 45-52x over seeds 22-25; with the two parts' weights
-// swapped, 5.3x.
+// Light only along lines that cross no portal (onto a patch of the floor outside, not through
+// the window): of the learned parts of `portal+adaptive` only `adaptive` draws such lines, so
+// its records there weigh nearly 1 (the probability that it drew them; the rest is
+// `portal`'s uniform share). Its draws onto the patch rose 45-52x over seeds 22-25; with the
+// two parts' weights swapped, so that it learns them only from that small rest, 7.8-9.2x.
 TEST_F(LearnedEmission, PortalAdaptiveLearnsLightThatCrossesNoPortal) {
     PortalAdaptiveEmission em(*sources_, PortalAdaptiveEmission::kDefaultDefensive);
     auto onto_patch = [](const EmittedRay& ray) {
@@ -229,7 +229,10 @@ TEST_F(LearnedEmission, PortalAdaptiveLearnsLightThatCrossesNoPortal) {
     };
     Rng rng(22, 1);
     const double before = fraction_of_draws(em, rng, onto_patch);
-    train(em, 8, rng, [&](const EmittedRay& ray) { return onto_patch(ray) ? 100.0 : 0.0; });
+    train(em, 8, rng, [&](const EmittedRay& ray) {
+        return onto_patch(ray) && em.portals()->crossings(ray.origin, ray.direction) == 0 ? 100.0
+                                                                                          : 0.0;
+    });
     const double after = fraction_of_draws(em, rng, onto_patch);
     std::printf("    portal+adaptive's draws onto the patch: %.4f before, %.4f after\n", before,
                 after);
