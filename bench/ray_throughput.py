@@ -78,8 +78,9 @@ def main() -> None:
         "room has 44 triangles, so Embree's traversal is nearly free and the engine's per-ray",
         "sampling and connection work dominate; the furnished room (~205k triangles) is closer",
         "to a real model. The last two columns are the median and the range of the ratio within",
-        "single engine-raw pairs: how much the machine's load moved it during the run (the same",
-        "binary reads 52-67% from one run to the next in the machine's spells).",
+        "single engine-raw pairs: how much the machine's load moved it during the run. Between",
+        "the machine's spells the same code moves more: forward rays alone on the daylit room",
+        "have read from 42% to 59%, and with direct light in every pass from 49% to 75%.",
         "",
         "| scene | direct light | threads | rays emitted | rays traced | engine | raw Embree "
         "| engine / raw | median pair | pairs |",
