@@ -2,13 +2,14 @@
 // estimators ∫ f dω = E[f / pdf] must give the exact integrals over the hemisphere (2π for
 // f = 1, π for f = cos), and the draws must fall in each direction bin as often as the density
 // says. These are what keep guided bounces unbiased.
-#include "film/tally.h"
 #include "transport/bounce_guide.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <vector>
+
+#include "film/tally.h"
 
 namespace fenestra {
 namespace {
