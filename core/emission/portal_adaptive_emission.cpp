@@ -181,7 +181,7 @@ uint32_t PortalAdaptiveEmission::through_portals_leaf(
 EmittedRay PortalAdaptiveEmission::sample_through_portals(Rng& rng) const {
     const bool learned_proposal = learned_->learned() && rng.uniform() >= defensive_;
     EmittedRay ray = learned_proposal ? propose_learned(rng) : portal_.sample(rng);
-    ray.cell = ray.second_cell = LearnedDensity::kNoLeaf;
+    ray.cell = LearnedDensity::kNoLeaf;       // `uniform`'s draws carry their sky cell there
     if (ray.radiance.is_black()) return ray;  // a rejected proposal
     std::vector<PortalCrossing> crossings;
     const int n = portal_.portals()->crossings(ray.origin, ray.direction, &crossings);

@@ -56,6 +56,11 @@ TEST(ShrunkMeans, ASplitLeafsSamplesStayWithItsNodeAndItsChildrenStartFromItsMea
     EXPECT_DOUBLE_EQ(tree.held_count(), 12);
 }
 
+// Bin b's leaf (i, j) of the 4 x 4 it starts with (initial depth 2), by its centre.
+uint32_t start_leaf(const LearnedDensity& density, int bin, int i, int j) {
+    return density.leaf(bin, -0.75 + 0.5 * i, -0.75 + 0.5 * j);
+}
+
 // The fraction of n draws that land in bin 0.
 double share_of_bin0(const LearnedDensity& density, Rng& rng, int n) {
     int in_bin0 = 0;
@@ -74,7 +79,7 @@ TEST(LearnedDensity, BinsShareAsEquationSevenAndKeepItWhenLeavesSplit) {
     for (int bin = 0; bin < 2; ++bin)
         for (int i = 0; i < 4; ++i)
             for (int j = 0; j < 4; ++j) {
-                const uint32_t leaf = density.leaf(bin, -0.75 + 0.5 * i, -0.75 + 0.5 * j);
+                const uint32_t leaf = start_leaf(density, bin, i, j);
                 const double q = bin == 1 ? 1.0 : (i == 0 && j == 0 ? 16.0 : 0.0);
                 for (int r = 0; r < 1000; ++r) density.record(leaf, q);
             }
@@ -106,10 +111,10 @@ TEST(LearnedDensity, AMixturesRaysCountedAsTheirPartsProbabilityGiveTheMeanOverA
     for (int i = 0; i < 4; ++i)
         for (int j = 0; j < 4; ++j)
             for (int r = 0; r < 100; ++r) {
-                const uint32_t mixed = density.leaf(0, -0.75 + 0.5 * i, -0.75 + 0.5 * j);
+                const uint32_t mixed = start_leaf(density, 0, i, j);
                 for (int left = 0; left < 3; ++left) density.record(mixed, 1.0, 1.0 / 3.0);
                 density.record(mixed, 0.0, 1.0);
-                const uint32_t own = density.leaf(1, -0.75 + 0.5 * i, -0.75 + 0.5 * j);
+                const uint32_t own = start_leaf(density, 1, i, j);
                 for (int k = 0; k < 4; ++k) density.record(own, 0.5);
             }
     density.update();
