@@ -1,6 +1,7 @@
 add_library(fenestra_core STATIC
   math/alias_table.cpp
   math/distribution.cpp
+  math/cell_grid.cpp
   scene/material.cpp
   scene/glass.cpp
   scene/scene_desc.cpp

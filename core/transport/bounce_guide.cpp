@@ -21,37 +21,15 @@ std::size_t table_bytes(int bins) {
 }  // namespace
 
 BounceGuide::BounceGuide(Vec3 lo, Vec3 hi, Settings settings)
-    : settings_(settings), lo_(lo), bins_(settings.z_bins * settings.phi_bins) {
-    const Vec3 extent = hi - lo;
-    auto along = [](double e, double cell) {
-        return std::max(1, static_cast<int>(std::ceil(e / cell)));
-    };
-    auto cells = [&](double cell) {
-        return static_cast<long long>(along(extent.x, cell)) * along(extent.y, cell) *
-               along(extent.z, cell);
-    };
-    // Cubic cells, as small as the bound allows: start where every axis surely fits, shrink.
-    const double longest = std::max({extent.x, extent.y, extent.z, 1e-6});
-    cell_size_ = longest / std::max(1.0, std::floor(std::cbrt(settings_.max_cells)));
-    while (cells(cell_size_) > settings_.max_cells) cell_size_ *= 1.02;  // rounding up
-    while (cell_size_ > 1e-3 * longest && cells(cell_size_ / 1.02) <= settings_.max_cells)
-        cell_size_ /= 1.02;
-    nx_ = along(extent.x, cell_size_);
-    ny_ = along(extent.y, cell_size_);
-    nz_ = along(extent.z, cell_size_);
-    table_of_cell_.assign(static_cast<std::size_t>(nx_) * ny_ * nz_, -1);
+    : settings_(settings),
+      grid_(lo, hi, settings.max_cells),
+      bins_(settings.z_bins * settings.phi_bins) {
+    table_of_cell_.assign(grid_.cell_count(), -1);
     // Tables for as many cells as the memory bound leaves room for, reserved up front.
     const std::size_t fixed = sizeof(*this) + table_of_cell_.size() * sizeof(int32_t);
     const std::size_t per_table = sizeof(Table) + table_bytes(bins_);
     max_tables_ = settings_.memory_bytes > fixed ? (settings_.memory_bytes - fixed) / per_table : 0;
     tables_.reserve(max_tables_);
-}
-
-int BounceGuide::cell_of(Vec3 x) const {
-    auto index = [&](double v, double lo, int n) {
-        return std::clamp(static_cast<int>((v - lo) / cell_size_), 0, n - 1);
-    };
-    return (index(x.z, lo_.z, nz_) * ny_ + index(x.y, lo_.y, ny_)) * nx_ + index(x.x, lo_.x, nx_);
 }
 
 int BounceGuide::bin_of(Vec3 v) const {
@@ -64,7 +42,7 @@ int BounceGuide::bin_of(Vec3 v) const {
 }
 
 BounceGuide::Draw BounceGuide::sample(Vec3 x, Vec3 side, Rng& rng) const {
-    const int cell = cell_of(x);
+    const int cell = grid_.cell_of(x);
     const int t = table_of_cell_[cell];
     const std::vector<double>* cdf = t >= 0 && !tables_[t].cdf.empty() ? &tables_[t].cdf : nullptr;
     const double share = cdf ? settings_.guided_share : 0.0;

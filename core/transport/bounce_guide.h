@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "math/cell_grid.h"
 #include "math/rng.h"
 #include "math/vec3.h"
 
@@ -53,7 +54,6 @@ class BounceGuide {
     std::size_t memory_bytes() const;
 
   private:
-    int cell_of(Vec3 x) const;
     int bin_of(Vec3 v) const;
     double bin_solid_angle() const { return 4 * kPi / bins_; }
 
@@ -62,9 +62,8 @@ class BounceGuide {
         std::vector<double> cdf;         // bins + 1 entries; empty until the cell guides
     };
     Settings settings_;
-    Vec3 lo_;
-    double cell_size_;
-    int nx_, ny_, nz_, bins_;
+    CellGrid grid_;
+    int bins_;
     std::vector<int32_t> table_of_cell_;  // -1: no data yet
     std::vector<Table> tables_;
     std::size_t max_tables_;
