@@ -79,6 +79,8 @@ def main() -> None:
         rows = [Strategy(e, path, e) for e in strategies]
         rows += [Strategy(f"{e} + guiding", path, e, guiding=True) for e in strategies
                  if "adaptive" in e]
+        # The article's baseline: no optimization, paths ended by the fixed roulette.
+        rows.append(Strategy("uniform, fixed roulette", path, "uniform", learned_roulette=False))
         runs = compare(rows, ref, args.seconds, args.step, camera_only=True, seeds=args.seeds)
         learn = {e: f"{learn_seconds(file, e, args.seconds):.1f} s" for e in strategies
                  if "adaptive" in e}

@@ -31,6 +31,7 @@ class Strategy:
     emission: str
     defensive: float | None = None
     guiding: bool = False  # guided diffuse bounces (Session(guiding=True))
+    learned_roulette: bool = True  # Session(learned_roulette=...)
 
 
 @dataclasses.dataclass
@@ -66,7 +67,7 @@ def session(strategy: Strategy, seed: int,
     scene = fx.load_scene(strategy.scene)
     s = fx.Session(scene, sensors=NO_SENSORS if camera_only else None,
                    emission=strategy.emission, defensive=strategy.defensive, seed=seed,
-                   guiding=strategy.guiding)
+                   guiding=strategy.guiding, learned_roulette=strategy.learned_roulette)
     return s, region_of(scene)
 
 

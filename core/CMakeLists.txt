@@ -27,6 +27,7 @@ add_library(fenestra_core STATIC
   emission/portal_adaptive_emission.cpp
   emission/emission_factory.cpp
   transport/bounce_guide.cpp
+  transport/path_importance.cpp
   transport/light_tracer.cpp
   transport/portal_bounce.cpp
   transport/direct_light.cpp

@@ -344,7 +344,8 @@ PYBIND11_MODULE(_core, m) {
         .def(py::init([](const SceneDesc& scene, std::optional<Camera> camera,
                          std::optional<Sensors> sensors, std::string emission,
                          std::optional<double> defensive, uint64_t seed, int threads,
-                         uint64_t rays_per_pass, int sky_samples, int direct_passes, bool guiding) {
+                         uint64_t rays_per_pass, int sky_samples, int direct_passes, bool guiding,
+                         bool learned_roulette) {
                  SessionOptions o;
                  o.emission = std::move(emission);
                  o.defensive = defensive;
@@ -354,6 +355,7 @@ PYBIND11_MODULE(_core, m) {
                  o.sky_samples = sky_samples;
                  o.direct_passes = direct_passes;
                  o.guiding = guiding;
+                 o.learned_roulette = learned_roulette;
                  py::gil_scoped_release release;  // building the BVH and tables can take a while
                  return std::make_unique<Session>(scene, std::move(camera), std::move(sensors), o);
              }),
@@ -363,7 +365,8 @@ PYBIND11_MODULE(_core, m) {
              py::arg("rays_per_pass") = SessionOptions{}.rays_per_pass,
              py::arg("sky_samples") = SessionOptions{}.sky_samples,
              py::arg("direct_passes") = SessionOptions{}.direct_passes,
-             py::arg("guiding") = SessionOptions{}.guiding)
+             py::arg("guiding") = SessionOptions{}.guiding,
+             py::arg("learned_roulette") = SessionOptions{}.learned_roulette)
         .def(
             "run",
             [](Session& s, std::optional<int> passes, std::optional<double> seconds) {
@@ -411,6 +414,7 @@ PYBIND11_MODULE(_core, m) {
                  py::dict d;
                  d["passes"] = st.passes;
                  d["rays_emitted"] = st.rays_emitted;
+                 d["rays_traced"] = st.rays_traced;
                  d["seconds"] = st.seconds;
                  d["rays_per_second"] = st.rays_per_second;
                  d["useful_fraction"] = st.useful_fraction;

@@ -8,7 +8,7 @@ namespace fenestra {
 void Tally::clear() {
     for (auto* v : {&pixel_rgb, &pixel_sq, &sensor_sum, &sensor_sq, &entries})
         std::fill(v->begin(), v->end(), 0.0);
-    useful = 0;
+    useful = traced = 0;
     touched.clear();
 }
 
@@ -30,7 +30,8 @@ void Tally::drain(Tally& o) {
         o.sensor_sum[s] = o.sensor_sq[s] = 0.0;
     }
     useful += o.useful;
-    o.useful = 0;
+    traced += o.traced;
+    o.useful = o.traced = 0;
 }
 
 Estimate estimate(double sum, double sum_sq, double n) {
@@ -45,38 +46,72 @@ void RayScratch::add_sensor(int sensor, double lux) {
     if (sensor_value_[sensor] == 0.0) sensors_touched_.push_back(sensor);
     sensor_value_[sensor] += lux;
     sensor_feedback_[sensor] += feedback_scale_ * lux;
-    if (guided_) sensor_samples_.push_back({sensor, vertex_, lux});
+    if (by_vertex_) sensor_samples_.push_back({sensor, vertex_, lux});
+}
+
+void RayScratch::sum_later() {
+    const std::size_t n = vertices_.size();
+    later_.assign(n, 0.0);
+    // A vertex comes after the one its path left: one sweep from the last back.
+    for (std::size_t v = n; v-- > 0;) {
+        subtree_[v] += later_[v];
+        if (vertices_[v].parent >= 0) later_[vertices_[v].parent] += subtree_[v];
+    }
+}
+
+void RayScratch::sum_later_moments(const FeedbackWeights& weights) {
+    // An emitting surface's own light at the sensors (vertex -1) follows no vertex.
+    subtree_.assign(vertices_.size(), 0.0);
+    for (const PixelSample& s : pixels_) {
+        const double y = s.value.luminance();
+        if (s.vertex >= 0) subtree_[s.vertex] += weights.pixel[s.pixel] * y * y;
+    }
+    for (const SensorSample& s : sensor_samples_)
+        if (s.vertex >= 0) subtree_[s.vertex] += weights.sensor[s.sensor] * s.lux * s.lux;
+    sum_later();
 }
 
 void RayScratch::record_bounces(const FeedbackWeights& weights,
                                 std::vector<BounceGuide::Record>& out) {
-    // An emitting surface's own light at the sensors (vertex -1) follows no bounce.
-    later_.assign(vertex_ + 2, 0.0);
-    for (const PixelSample& s : pixels_) {
-        const double y = s.value.luminance();
-        if (s.vertex >= 0) later_[s.vertex] += weights.pixel[s.pixel] * y * y;
-    }
-    for (const SensorSample& s : sensor_samples_)
-        if (s.vertex >= 0) later_[s.vertex] += weights.sensor[s.sensor] * s.lux * s.lux;
-    // later_[k]: what vertices k and beyond added; a bounce at k is followed by k + 1.
-    for (int k = vertex_; k-- > 0;) later_[k] += later_[k + 1];
+    sum_later_moments(weights);
     for (const Bounce& b : bounces_) {
-        const double v = later_[b.vertex + 1] * b.pdf_per_flux * b.pdf_per_flux;
+        const double v = later_[b.vertex] * b.pdf_per_flux * b.pdf_per_flux;
         if (std::isfinite(v)) out.push_back({b.slot, static_cast<float>(std::min(v, 1e38))});
     }
 }
 
+void RayScratch::record_importance(const FeedbackWeights& weights, PathImportance::Feedback& out) {
+    // Most rays add nothing: every vertex of theirs had nothing after it.
+    const bool added = !pixels_.empty() || !sensor_samples_.empty();
+    if (added) sum_later_moments(weights);
+    // Each vertex's count becomes its own and those of every vertex after it.
+    for (std::size_t v = vertices_.size(); v-- > 0;)
+        if (vertices_[v].parent >= 0) vertices_[vertices_[v].parent].traced += vertices_[v].traced;
+    for (std::size_t v = 0; v < vertices_.size(); ++v) {
+        const Vertex& x = vertices_[v];
+        if (x.importance_slot != kNoSlot)
+            out.records.push_back({x.importance_slot, x.flux,
+                                   added ? static_cast<float>(later_[v]) : 0.0f,
+                                   static_cast<float>(x.traced)});
+    }
+    out.traced_sum += traced_;
+}
+
 double RayScratch::fold_into(Tally& tally, const FeedbackWeights& weights,
-                             std::vector<BounceGuide::Record>* guide_records) {
+                             std::vector<BounceGuide::Record>* guide_records,
+                             PathImportance::Feedback* importance) {
     if (guide_records && weights.ready && !bounces_.empty())
         record_bounces(weights, *guide_records);
+    const bool learns_importance = importance && weights.ready;
+    if (learns_importance) record_importance(weights, *importance);
     bounces_.clear();
+    vertices_.clear();
     sensor_samples_.clear();
     vertex_ = -1;
     traced_ = 0;
     feedback_scale_ = 1;
     if (pixels_.empty() && sensors_touched_.empty()) return 0.0;
-    double sum_sq = 0;
+    double sum_sq = 0, moment = 0;  // with and without set_copies' scaling
     std::sort(pixels_.begin(), pixels_.end(),
               [](const auto& a, const auto& b) { return a.pixel < b.pixel; });
     for (std::size_t i = 0; i < pixels_.size();) {
@@ -94,12 +129,14 @@ double RayScratch::fold_into(Tally& tally, const FeedbackWeights& weights,
         double y = v.luminance();
         tally.pixel_sq[p] += y * y;
         sum_sq += weights.pixel[p] * y_feedback * y_feedback;
+        moment += weights.pixel[p] * y * y;
     }
     for (int s : sensors_touched_) {
         double e = sensor_value_[s];
         tally.sensor_sum[s] += e;
         tally.sensor_sq[s] += e * e;
         sum_sq += weights.sensor[s] * sensor_feedback_[s] * sensor_feedback_[s];
+        moment += weights.sensor[s] * e * e;
         sensor_value_[s] = sensor_feedback_[s] = 0.0;
     }
     // After the pixel loop: the entry pixel is among pixels_, so it is in `touched` now.
@@ -108,6 +145,7 @@ double RayScratch::fold_into(Tally& tally, const FeedbackWeights& weights,
     pixels_.clear();
     sensors_touched_.clear();
     ++tally.useful;
+    if (learns_importance) importance->moment_sum += moment;
     return sum_sq;
 }
 

@@ -9,6 +9,7 @@
 #include "film/feedback_weights.h"
 #include "math/vec3.h"
 #include "transport/bounce_guide.h"
+#include "transport/path_importance.h"
 
 namespace fenestra {
 
@@ -21,6 +22,7 @@ struct alignas(64) Tally {
     // double): where emitted rays enter the visible scene, i.e. what a strategy has learned.
     std::vector<double> entries;
     uint64_t useful = 0;  // samples that added anything
+    uint64_t traced = 0;  // rays traced: forward segments, shadow rays to the receivers
     // Pixels written since the last drain (a pixel may repeat), by RayScratch::fold_into or
     // the session's direct stage: a pass reaches few of them, so merging visits those and not
     // the whole film.
@@ -52,13 +54,26 @@ Estimate estimate(double sum, double sum_sq, double n);
 // must be summed before squaring, so contributions wait here until the ray ends.
 class alignas(64) RayScratch {
   public:
-    // `guided`: the rays may have guided bounces, so sensor samples are kept by vertex too.
-    RayScratch(std::size_t sensors, bool guided)
-        : sensor_value_(sensors, 0.0), sensor_feedback_(sensors, 0.0), guided_(guided) {}
-    // Each diffuse vertex opens with this, so that guided bounces learn what came after them.
-    void begin_vertex() { ++vertex_; }
+    // `by_vertex`: guided bounces or path importance learn what came after each vertex, so
+    // sensor samples are kept by vertex too.
+    RayScratch(std::size_t sensors, bool by_vertex)
+        : sensor_value_(sensors, 0.0), sensor_feedback_(sensors, 0.0), by_vertex_(by_vertex) {}
+    static constexpr uint32_t kNoSlot = 0xFFFFFFFF;
+    // Each diffuse vertex opens with this, so that guided bounces and path importance learn
+    // what came after them: the vertex the path left before it (-1: the source), and for path
+    // importance its slot and the flux luminance leaving it. Returns the vertex's number.
+    int begin_vertex(int parent, uint32_t importance_slot = kNoSlot, double flux = 0) {
+        vertex_ = static_cast<int>(vertices_.size());
+        vertices_.push_back({parent, importance_slot, static_cast<float>(flux), 0});
+        return vertex_;
+    }
     // Every segment or shadow ray the ray's path traces counts one: what the ray cost.
-    void count_traced() { ++traced_; }
+    void count_traced() {
+        ++traced_;
+        if (vertex_ >= 0) ++vertices_[vertex_].traced;
+    }
+    // A split copy goes on from vertex `v`: what it traces next is that vertex's.
+    void resume_at(int v) { vertex_ = v; }
     int traced() const { return traced_; }
     void add_pixel(int pixel, Rgb value) {
         pixels_.push_back({pixel, vertex_, value, feedback_scale_});
@@ -82,11 +97,20 @@ class alignas(64) RayScratch {
     // (with split copies' samples scaled as set_copies says).
     // With `guide_records`, appends each guided bounce's feedback: Σ w y² of what the later
     // vertices added (per vertex, cross terms left out) times (pdf / flux)².
+    // With `importance`, appends each diffuse vertex's record and adds the ray's own Σ w y²
+    // and rays traced to the pass's sums.
     double fold_into(Tally& tally, const FeedbackWeights& weights,
-                     std::vector<BounceGuide::Record>* guide_records = nullptr);
+                     std::vector<BounceGuide::Record>* guide_records = nullptr,
+                     PathImportance::Feedback* importance = nullptr);
 
   private:
+    // subtree_[v] holds what vertex v itself added; leaves there what v and the vertices after
+    // it added, and in later_[v] what those after it added.
+    void sum_later();
+    // Each vertex's own Σ w y² into subtree_, then sum_later().
+    void sum_later_moments(const FeedbackWeights& weights);
     void record_bounces(const FeedbackWeights& weights, std::vector<BounceGuide::Record>& out);
+    void record_importance(const FeedbackWeights& weights, PathImportance::Feedback& out);
 
     struct PixelSample {
         int pixel, vertex;
@@ -107,9 +131,16 @@ class alignas(64) RayScratch {
     std::vector<double> sensor_feedback_;  // Σ feedback_scale x lux, for fold_into's Σ w y²
     std::vector<int> sensors_touched_;
     std::vector<SensorSample> sensor_samples_;  // by vertex, for record_bounces
-    bool guided_;
+    struct Vertex {
+        int parent;
+        uint32_t importance_slot;
+        float flux;
+        int traced;  // rays traced from it: its connections and the segments that leave it
+    };
+    bool by_vertex_;
+    std::vector<Vertex> vertices_;
     std::vector<Bounce> bounces_;
-    std::vector<double> later_;  // per vertex, scratch for record_bounces
+    std::vector<double> later_, subtree_;  // per vertex, scratch for sum_later
     int entry_ = -1, vertex_ = -1, traced_ = 0;
     double feedback_scale_ = 1;
 };

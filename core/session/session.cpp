@@ -71,6 +71,13 @@ Session::Session(const SceneDesc& scene, std::optional<Camera> camera,
       guide_(options_.guiding ? std::optional<BounceGuide>(std::in_place, scene_.lo(), scene_.hi(),
                                                            BounceGuide::Settings{})
                               : std::nullopt),
+      // Not under a guide, whose feedback follows a single chain of vertices: with the learned
+      // roulette but no splitting, the guided strategies' error rose about 3x on the inner
+      // room and 1.4x on the house (session 19's benchmark against session 17's).
+      importance_(options_.learned_roulette && !options_.guiding
+                      ? std::optional<PathImportance>(std::in_place, scene_.lo(), scene_.hi(),
+                                                      PathImportance::Settings{})
+                      : std::nullopt),
       tracer_(scene_, receivers_, guide_ ? &*guide_ : nullptr, strategy_->portals()),
       direct_light_(sources_, receivers_, options_.sky_samples),
       arena_(arena_threads(options_.threads)),
@@ -83,6 +90,7 @@ Session::Session(const SceneDesc& scene, std::optional<Camera> camera,
     warnings_ = desc_.warnings;
     if (sources_.total_flux() <= 0)
         warnings_.push_back("scene has no light: no sky, no sun and no emitting surface");
+    if (importance_) tracer_.set_importance(&*importance_);
     reset_results();
 }
 
@@ -101,8 +109,9 @@ void Session::reset_results() {
     const std::size_t pixels = receivers_.pixel_count(), sensors_n = receivers_.sensors.size();
     const int chunks = chunk_count(arena_.max_concurrency(), pixels, sensors_n);
     chunk_tallies_.assign(chunks, Tally(pixels, sensors_n));
-    chunk_scratch_.assign(chunks, RayScratch(sensors_n, options_.guiding));
+    chunk_scratch_.assign(chunks, RayScratch(sensors_n, options_.guiding || importance_));
     chunk_guide_records_.assign(chunks, {});
+    chunk_importance_.assign(chunks, {});
     chunk_feedback_.assign(chunks, {});
     chunk_useful_flux_.assign(chunks, {});
     direct_stage_ = forward_ = direct_ = Tally(pixels, sensors_n);
@@ -152,6 +161,7 @@ bool Session::run_pass(const std::function<bool()>& stop) {
     // Every ray, zero or not: learned means count the rays that missed. None before there
     // are weights: its zeros would only dilute them.
     const bool learns = strategy_->learns() && feedback_weights_.ready;
+    const bool learns_importance = importance_ && feedback_weights_.ready;
     std::atomic<bool> aborted{false};
 
     arena_.execute([&] {
@@ -163,6 +173,8 @@ bool Session::run_pass(const std::function<bool()>& stop) {
                     RayScratch& scratch = chunk_scratch_[c];
                     std::vector<BounceGuide::Record>* records =
                         guide_ ? &chunk_guide_records_[c] : nullptr;
+                    PathImportance::Feedback* importance =
+                        importance_ ? &chunk_importance_[c] : nullptr;
                     std::vector<RayFeedback>& feedback = chunk_feedback_[c];
                     std::vector<double>& useful_flux = chunk_useful_flux_[c];
                     std::vector<EmittedRay> batch(strategy_->batch_size());
@@ -187,6 +199,10 @@ bool Session::run_pass(const std::function<bool()>& stop) {
                             // they add nothing and draw nothing, so tracing them is skipped.
                             if (ray.source != Source::Surface &&
                                 (ray.flux.is_black() || !first_hits[k].found)) {
+                                if (!ray.flux.is_black()) {
+                                    ++tally.traced;  // its first segment
+                                    if (learns_importance) importance->traced_sum += 1;
+                                }
                                 if (learns)
                                     feedback.push_back({ray.cell,
                                                         ray.first_part_probability,
@@ -196,9 +212,10 @@ bool Session::run_pass(const std::function<bool()>& stop) {
                             }
                             tracer_.trace(ray, rng, scratch, &first_hits[k]);
                             const int traced = scratch.traced();
+                            tally.traced += traced;
                             const uint64_t useful_before = tally.useful;
                             const double sum_sq =
-                                scratch.fold_into(tally, feedback_weights_, records);
+                                scratch.fold_into(tally, feedback_weights_, records, importance);
                             const double g_over_p = ray.flux_luminance();
                             if (tally.useful > useful_before) useful_flux.push_back(g_over_p);
                             if (learns)
@@ -219,6 +236,7 @@ bool Session::run_pass(const std::function<bool()>& stop) {
         for (Tally& t : chunk_tallies_) t.clear();
         direct_stage_.clear();  // part of a direct pass may be in it
         for (auto& r : chunk_guide_records_) r.clear();
+        for (auto& f : chunk_importance_) f.clear();
         for (auto& f : chunk_feedback_) f.clear();
         for (auto& f : chunk_useful_flux_) f.clear();
         return false;
@@ -284,7 +302,7 @@ bool Session::run_pass(const std::function<bool()>& stop) {
     rays_ += n;
     ++passes_;
     useful_per_pass_.push_back(n ? static_cast<double>(useful) / n : 0.0);
-    if (strategy_->learns() || guide_) {  // a pass over the whole film, only where it is used
+    if (strategy_->learns() || guide_ || importance_) {  // a pass over the film, where used
         std::vector<double> luminance(receivers_.pixel_count()), illuminance(sensor_count());
         for (std::size_t p = 0; p < luminance.size(); ++p) luminance[p] = pixel_mean(p).luminance();
         for (std::size_t s = 0; s < illuminance.size(); ++s)
@@ -308,6 +326,13 @@ bool Session::run_pass(const std::function<bool()>& stop) {
         for (const auto& r : chunk_guide_records_) records.push_back(&r);
         guide_->update(records);  // in chunk order: the same sums whatever the scheduling
         for (auto& r : chunk_guide_records_) r.clear();
+    }
+    if (importance_) {
+        std::vector<const PathImportance::Feedback*> feedback;
+        for (const auto& f : chunk_importance_) feedback.push_back(&f);
+        // Only passes whose rays had weights to measure by say what a ray adds.
+        if (learns_importance) importance_->update(feedback, static_cast<double>(n));
+        for (auto& f : chunk_importance_) f.clear();
     }
     return true;
 }
@@ -400,6 +425,7 @@ SessionStats Session::stats() const {
     SessionStats s;
     s.passes = passes_;
     s.rays_emitted = rays_;
+    s.rays_traced = forward_.traced;
     // A run under way counts up to now, so a caller polling during run() sees live figures.
     s.seconds = seconds_;
     if (run_start_) s.seconds += std::chrono::duration<double>(Clock::now() - *run_start_).count();
@@ -417,6 +443,11 @@ SessionStats Session::stats() const {
              {std::pair<const char*, double>{"guide_cells_with_data", guide_->cells_with_data()},
               {"guide_cells_guiding", guide_->guiding_cells()},
               {"guide_memory_bytes", guide_->memory_bytes()}})
+            s.emission_state.emplace_back(name, value);
+    if (importance_)
+        for (auto [name, value] : {std::pair<const char*, double>{"roulette_slots_learned",
+                                                                  importance_->slots_learned()},
+                                   {"roulette_memory_bytes", importance_->memory_bytes()}})
             s.emission_state.emplace_back(name, value);
     return s;
 }

@@ -31,14 +31,16 @@ struct SessionOptions {
     uint64_t seed = 0;
     int threads = 0;  // 0: all cores
     uint64_t rays_per_pass = 1 << 16;
-    int sky_samples = 1024;  // sky directions per sensor per direct pass
-    int direct_passes = 64;  // passes that also gather direct light, then it is done
-    bool guiding = false;    // learn where diffuse bounces should go (BounceGuide)
+    int sky_samples = 1024;        // sky directions per sensor per direct pass
+    int direct_passes = 64;        // passes that also gather direct light, then it is done
+    bool guiding = false;          // learn where diffuse bounces should go (BounceGuide)
+    // Learn which paths to end and which to split (PathImportance); not under a guide.
+    bool learned_roulette = true;
 };
 
 struct SessionStats {
     int passes = 0;
-    uint64_t rays_emitted = 0;
+    uint64_t rays_emitted = 0, rays_traced = 0;
     double seconds = 0, rays_per_second = 0, useful_fraction = 0;
     int threads = 0;
     std::string emission;
@@ -98,6 +100,7 @@ class Session {
     LightSources sources_;
     std::unique_ptr<EmissionStrategy> strategy_;
     std::optional<BounceGuide> guide_;
+    std::optional<PathImportance> importance_;
     LightTracer tracer_;
     DirectLight direct_light_;
     tbb::task_arena arena_;
@@ -107,6 +110,7 @@ class Session {
     std::vector<Tally> chunk_tallies_;
     std::vector<RayScratch> chunk_scratch_;
     std::vector<std::vector<BounceGuide::Record>> chunk_guide_records_;
+    std::vector<PathImportance::Feedback> chunk_importance_;
     // One ray's feedback for the emission strategy, given to it after the pass.
     struct RayFeedback {
         uint32_t cell;

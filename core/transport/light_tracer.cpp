@@ -138,8 +138,8 @@ void LightTracer::trace(const EmittedRay& ray, Rng& rng, RayScratch& out,
     // (unless a guide draws them; then nobody asks).
     const bool outside = portal_bounce_ && !guide_ && ray.source != Source::Surface;
     std::vector<Path> pending;  // allocates only when a path splits
-    follow({ray.origin, ray.direction, ray.flux, ray.flux.max(), 0.0, 1.0, 0, outside, true}, rng,
-           out, first_hit, pending);
+    follow({ray.origin, ray.direction, ray.flux, ray.flux.max(), 0.0, 1.0, 0, -1, outside, true},
+           rng, out, first_hit, pending);
     while (!pending.empty()) {
         const Path p = pending.back();
         pending.pop_back();
@@ -150,6 +150,7 @@ void LightTracer::trace(const EmittedRay& ray, Rng& rng, RayScratch& out,
 void LightTracer::follow(Path p, Rng& rng, RayScratch& out, const Hit* first_hit,
                          std::vector<Path>& pending) const {
     out.set_copies(p.copies);
+    out.resume_at(p.parent);
     for (; p.vertex < kMaxVertices; ++p.vertex) {
         const Hit hit = first_hit ? *first_hit
                                   : scene_.intersect(p.origin, p.dir, p.tnear,
@@ -175,17 +176,18 @@ void LightTracer::follow(Path p, Rng& rng, RayScratch& out, const Hit* first_hit
         const Vec3 side = dot(p.dir, hit.normal) < 0 ? hit.normal : -hit.normal;
         const Vec3 x = hit.point + side * scene_.epsilon();
         const Rgb reflected = p.flux * m.reflectance;
-        out.begin_vertex();
+        const uint32_t slot = importance_ ? importance_->slot_of(x, side) : RayScratch::kNoSlot;
+        p.parent = out.begin_vertex(p.parent, slot, reflected.luminance());
         const int pixel = connect_to_camera(x, side, reflected / kPi, out);
         // Where the ray entered the visible scene: its first diffuse vertex, past any glass.
         if (p.first_diffuse && pixel >= 0) out.set_entry(pixel);
         p.first_diffuse = false;
         const bool reached = connect_to_sensors(x, side, reflected / kPi, out) || pixel >= 0;
-        const double survive = std::min(1.0, reflected.max() / (kRouletteFloor * p.roulette_flux));
-        if (rng.uniform() >= survive) return;
-        p.flux = reflected / survive;
-        const int copies =
-            split_count(reached, p.flux, kMaxCopies - static_cast<int>(pending.size()));
+        const Fate f =
+            fate(p, reflected, slot, reached, kMaxCopies - static_cast<int>(pending.size()));
+        if (rng.uniform() >= f.survive) return;
+        p.flux = reflected / f.survive;
+        const int copies = f.copies;
         if (copies > 1) {
             p.flux = p.flux / copies;
             p.roulette_flux /= copies;
@@ -201,6 +203,22 @@ void LightTracer::follow(Path p, Rng& rng, RayScratch& out, const Hit* first_hit
         }
         if (!bounce(x, side, p, rng, out)) return;
     }
+}
+
+LightTracer::Fate LightTracer::fate(const Path& p, Rgb reflected, uint32_t slot, bool reached,
+                                    int room) const {
+    const double per_flux = importance_ ? importance_->copies_per_flux(slot) : -1.0;
+    if (per_flux < 0) {
+        const double survive = std::min(1.0, reflected.max() / (kRouletteFloor * p.roulette_flux));
+        return {survive, split_count(reached, reflected / survive, room)};
+    }
+    const double q = reflected.luminance() * per_flux;
+    // Survivors never carry more than the ray was emitted with (a copy, its share): a path
+    // that learning wrote off (the ground outside, seen through a gap) but that finds the
+    // camera lands no heavier than a ray emitted toward it. Surviving at q alone, uniform's
+    // rays on the inner room read an RMS of 57 in one seed of three (2.1-2.5 in the others).
+    if (q < 1) return {std::min(1.0, std::max(q, reflected.max() / p.roulette_flux)), 1};
+    return {1.0, std::clamp(static_cast<int>(std::lround(q)), 1, std::max(1, room))};
 }
 
 int LightTracer::split_count(bool reached, Rgb flux, int room) const {

@@ -10,6 +10,7 @@
 #include "math/rng.h"
 #include "scene/scene.h"
 #include "transport/bounce_guide.h"
+#include "transport/path_importance.h"
 #include "transport/portal_bounce.h"
 #include "transport/receivers.h"
 
@@ -34,6 +35,10 @@ class LightTracer {
     // later bounces over the camera's view instead of landing as a few heavy samples. Off under
     // a guide, whose feedback follows a single chain of vertices.
     void set_split_flux(double flux_luminance) { split_flux_ = flux_luminance; }
+    // With a learned path importance, a vertex whose slot has learned plays roulette or splits
+    // as it says (PathImportance) instead of against the emitted flux and the split flux. Not
+    // with a guide, whose feedback follows a single chain of vertices.
+    void set_importance(const PathImportance* importance) { importance_ = importance; }
     static constexpr int kMaxCopies = 16;
 
   private:
@@ -45,6 +50,7 @@ class LightTracer {
         double tnear;
         double copies;  // how many copies of the emitted ray this path is one of
         int vertex;
+        int parent;  // the last diffuse vertex's number in the ray's scratch, -1 at the source
         bool outside, first_diffuse;
     };
     // Follows p until it ends; copies split off are appended to `pending`.
@@ -52,6 +58,13 @@ class LightTracer {
                 std::vector<Path>& pending) const;
     // How many copies a path leaving a vertex goes on as, with room for `room`.
     int split_count(bool reached, Rgb flux, int room) const;
+    // Roulette and splitting at a vertex whose light leaves with flux `reflected`: the path's
+    // survival probability, and how many copies a survivor goes on as.
+    struct Fate {
+        double survive;
+        int copies;
+    };
+    Fate fate(const Path& p, Rgb reflected, uint32_t slot, bool reached, int room) const;
     // Draws p's direction out of x (guide, portals or cosine) and weighs its flux; false when
     // the path ends there.
     bool bounce(Vec3 x, Vec3 side, Path& p, Rng& rng, RayScratch& out) const;
@@ -68,6 +81,7 @@ class LightTracer {
     const BounceGuide* guide_;
     std::optional<PortalBounce> portal_bounce_;
     double split_flux_ = 0;
+    const PathImportance* importance_ = nullptr;
     // Sensors that share a normal n, by increasing n·p. A point x is in front of those with
     // n·p < n·x only, a prefix of the list: most vertices (the floor, the ground outside)
     // face no sensor and skip the loop.

@@ -41,7 +41,8 @@ def session_options(settings) -> dict:
                 defensive=settings.defensive if settings.use_defensive else None,
                 seed=settings.seed, threads=settings.threads,
                 rays_per_pass=settings.rays_per_pass, sky_samples=settings.sky_samples,
-                direct_passes=settings.direct_passes, guiding=settings.guiding)
+                direct_passes=settings.direct_passes, guiding=settings.guiding,
+                learned_roulette=settings.learned_roulette)
 
 
 def store_lux(object_name: str, lux: np.ndarray) -> str | None:

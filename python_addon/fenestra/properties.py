@@ -40,6 +40,11 @@ class FenestraRenderSettings(bpy.types.PropertyGroup):
         description="Learn where diffuse bounces should go, so light that reaches the view "
                     "only through a narrow opening after a bounce (a gap under a door) "
                     "converges sooner. Unbiased; each ray costs a little more")
+    learned_roulette: BoolProperty(
+        name="Learned Roulette", default=True,
+        description="Learn which light paths to end early (those that reach nothing the "
+                    "camera or the sensors see) and which to split into several (those "
+                    "that do). Unbiased; converges faster on most interiors")
     seed: IntProperty(name="Seed", min=0, default=0,
                       description="Random seed; same seed and threads give the same image")
     threads: IntProperty(name="Threads", min=0, default=0, description="0: all cores")

@@ -81,6 +81,7 @@ class RENDER_PT_fenestra_emission(_EnginePanel, bpy.types.Panel):
         sub.active = s.use_defensive
         sub.prop(s, "defensive", text="")
         layout.prop(s, "guiding")
+        layout.prop(s, "learned_roulette")
         col = layout.column()
         col.prop(s, "sky_samples")
         col.prop(s, "direct_passes")

@@ -224,6 +224,19 @@ def test_guiding_reaches_the_session(empty_file, sessions):
     assert session.stats()["emission_state"]["guide_cells_with_data"] > 0
 
 
+def test_learned_roulette_reaches_the_session(empty_file, sessions):
+    """The Emission panel's Learned Roulette checkbox is what the final render's Session gets:
+    on by default, and off when unticked."""
+    import bpy
+    scene = scenes.build_blender(empty_file, passes=3, rays_per_pass=1 << 14)
+    bpy.ops.render.render()
+    scene.fenestra.learned_roulette = False
+    bpy.ops.render.render()
+    assert [kwargs["learned_roulette"] for kwargs, _ in sessions] == [True, False]
+    assert sessions[0][1].stats()["emission_state"]["roulette_slots_learned"] > 0
+    assert "roulette_slots_learned" not in sessions[1][1].stats()["emission_state"]
+
+
 def test_no_camera_is_reported(empty_file):
     import bpy
     scene = scenes.build_blender(empty_file, passes=1)

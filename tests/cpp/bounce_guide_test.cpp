@@ -129,14 +129,14 @@ TEST(BounceGuide, BounceFeedbackCountsOnlyLaterVertices) {
     RayScratch scratch(1, true);
     Tally tally(3, 1);
     scratch.add_sensor(0, 5.0);  // vertex -1
-    scratch.begin_vertex();      // 0
+    scratch.begin_vertex(-1);    // 0
     scratch.add_pixel(0, Rgb(1.0));
     scratch.add_guided_bounce(7, 2.0, 0.5);
-    scratch.begin_vertex();  // 1
+    scratch.begin_vertex(0);  // 1
     scratch.add_pixel(1, Rgb(3.0));
     scratch.add_sensor(0, 2.0);
     scratch.add_guided_bounce(9, 4.0, 1.0);
-    scratch.begin_vertex();  // 2
+    scratch.begin_vertex(1);  // 2
     scratch.add_pixel(2, Rgb(0.5));
     std::vector<BounceGuide::Record> records;
     scratch.fold_into(tally, weights, &records);
@@ -147,7 +147,7 @@ TEST(BounceGuide, BounceFeedbackCountsOnlyLaterVertices) {
     EXPECT_EQ(records[1].slot, 9u);
     EXPECT_FLOAT_EQ(records[1].value, static_cast<float>(after1 * 0.25 * 0.25));
     // The next ray starts from vertex -1 again, with nothing left over.
-    scratch.begin_vertex();
+    EXPECT_EQ(scratch.begin_vertex(-1), 0);
     scratch.add_guided_bounce(3, 1.0, 1.0);
     records.clear();
     scratch.fold_into(tally, weights, &records);

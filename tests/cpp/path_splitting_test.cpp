@@ -33,6 +33,7 @@ SceneDesc closed_room() {
 
 struct Readings {
     std::vector<double> mean, variance;  // per sensor, per emitted ray
+    double traced = 0;                   // rays traced per emitted ray
 };
 
 Readings trace_rays(const LightTracer& tracer, const Receivers& receivers, int n, uint64_t seed) {
@@ -41,6 +42,7 @@ Readings trace_rays(const LightTracer& tracer, const Receivers& receivers, int n
     RayScratch scratch(sensors, false);
     const FeedbackWeights weights(0, sensors);
     Rng rng(seed, 1);
+    double traced = 0;
     for (int i = 0; i < n; ++i) {
         EmittedRay ray;  // isotropic from a point near the middle of the room
         ray.origin = {1.7, 2.2, 1.4};
@@ -49,9 +51,11 @@ Readings trace_rays(const LightTracer& tracer, const Receivers& receivers, int n
         ray.direction = {d.x * r, d.y * r, z};
         ray.flux = Rgb(1.0);
         tracer.trace(ray, rng, scratch);
+        traced += scratch.traced();
         scratch.fold_into(tally, weights);
     }
     Readings out;
+    out.traced = traced / n;
     for (std::size_t s = 0; s < sensors; ++s) {
         const double m = tally.sensor_sum[s] / n;
         out.mean.push_back(m);
@@ -60,8 +64,8 @@ Readings trace_rays(const LightTracer& tracer, const Receivers& receivers, int n
     return out;
 }
 
-TEST(PathSplitting, KeepsEverySensorsMeanAndLowersItsVariance) {
-    const Scene scene(closed_room());
+// One sensor on each wall, the floor and the ceiling of the closed room.
+Receivers wall_sensors() {
     Receivers receivers;
     const double lift = 1e-3;
     receivers.sensors =
@@ -72,6 +76,12 @@ TEST(PathSplitting, KeepsEverySensorsMeanAndLowersItsVariance) {
                  {lift, 3, 2},
                  {4 - lift, 1, 0.5}},
                 {{0, 0, 1}, {0, 0, -1}, {0, 1, 0}, {0, -1, 0}, {1, 0, 0}, {-1, 0, 0}});
+    return receivers;
+}
+
+TEST(PathSplitting, KeepsEverySensorsMeanAndLowersItsVariance) {
+    const Scene scene(closed_room());
+    const Receivers receivers = wall_sensors();
     const LightTracer plain(scene, receivers);
     LightTracer split(scene, receivers);
     // The first vertex reflects 0.7: it goes on as 16 copies of 0.044 each, which do not split
@@ -86,6 +96,44 @@ TEST(PathSplitting, KeepsEverySensorsMeanAndLowersItsVariance) {
         // The first vertex's own connection keeps its variance; what the 16 copies bring after
         // it has a sixteenth of its own (measured: 0.55x in all).
         EXPECT_LT(b.variance[s], 0.7 * a.variance[s]) << "sensor " << s;
+    }
+}
+
+// A path importance over the whole room (one cell) whose every slot asks for `per_flux` copies
+// per unit flux leaving a vertex.
+PathImportance learned_everywhere(const Scene& scene, double per_flux) {
+    PathImportance importance(scene.lo(), scene.hi(), PathImportance::Settings{1, 1});
+    PathImportance::Feedback pass;
+    for (uint32_t slot = 0; slot < 6; ++slot) pass.records.push_back({slot, 1.0f, 1.0f, 1.0f});
+    pass.moment_sum = 1 / (per_flux * per_flux);
+    pass.traced_sum = 1;
+    importance.update({&pass}, 1);
+    return importance;
+}
+
+TEST(PathSplitting, LearnedRouletteAndSplittingKeepEverySensorsMean) {
+    const Scene scene(closed_room());
+    const Receivers receivers = wall_sensors();
+    const LightTracer plain(scene, receivers);
+    // 4 / 0.7: the first vertex (0.7 leaving it) goes on as 4 copies, whose next vertices
+    // survive with probability 0.7. 0.05: every vertex plays roulette, its survivors carrying
+    // at most what the ray was emitted with.
+    for (double per_flux : {4 / 0.7, 0.05}) {
+        const PathImportance importance = learned_everywhere(scene, per_flux);
+        ASSERT_NEAR(importance.copies_per_flux(0), per_flux, 1e-6 * per_flux);
+        LightTracer learned(scene, receivers);
+        learned.set_importance(&importance);
+        const int n = 20000;
+        const Readings a = trace_rays(plain, receivers, n, 21),
+                       b = trace_rays(learned, receivers, n, 22);
+        for (std::size_t s = 0; s < a.mean.size(); ++s) {
+            const double sigma = std::sqrt((a.variance[s] + b.variance[s]) / n);
+            EXPECT_NEAR(b.mean[s], a.mean[s], 4 * sigma) << "sensor " << s << ", " << per_flux;
+        }
+        // Surviving 0.7 per vertex, where plain roulette waits until the flux is down to 0.1.
+        if (per_flux < 1) {
+            EXPECT_LT(b.traced, 0.7 * a.traced);
+        }
     }
 }
 

@@ -37,6 +37,14 @@ def test_portal_adaptive_reports_its_share_from_adaptive(tmp_path, capsys):
     assert rc == 0
     out = capsys.readouterr().out
     assert "% of rays from adaptive" in out and "cells guiding" not in out, out
+    assert "roulette learned in" in out, out
+
+
+def test_learned_roulette_can_be_turned_off(tmp_path, capsys):
+    rc = cli.main(["render", str(DAYLIT_ROOM), "--no-learned-roulette", "--passes", "2",
+                   "--rays-per-pass", "16384", "--out", str(tmp_path)])
+    assert rc == 0
+    assert "roulette learned" not in capsys.readouterr().out
 
 
 def test_unreadable_scene_is_a_clear_error(tmp_path, capsys):

@@ -10,7 +10,7 @@ import pytest
 
 import fenestra as fx
 from test_adaptive import assert_sessions_agree
-from test_integrating_sphere import R, render_sphere
+from test_integrating_sphere import R, assert_sensors_read, render_sphere
 from test_portal import IR
 
 if not fx.core_available():
@@ -29,9 +29,7 @@ def test_guided_integrating_sphere_is_exact():
     state = session.stats()["emission_state"]
     assert state["guide_cells_guiding"] > 0, state
     ref = flux / (4 * math.pi * R ** 2 * (1 - rho))
-    e, sigma = session.illuminance(), session.illuminance_error()
-    assert np.all(sigma / ref < 0.005), f"relative sigma {sigma / ref}"
-    np.testing.assert_allclose(e, ref, rtol=0.02)
+    assert_sensors_read(session, ref)
 
 
 @pytest.mark.parametrize("emission", ["uniform", "adaptive"])
@@ -81,8 +79,9 @@ def test_guiding_lowers_the_error_behind_the_gap():
     for seed in (1, 2, 3, 4):
         typical = {}
         for guiding in (False, True):
+            # The fixed roulette both times, as a guided session has it.
             s = fx.Session(scene, sensors=no_sensors, emission="adaptive", seed=seed,
-                           rays_per_pass=1 << 17, guiding=guiding)
+                           rays_per_pass=1 << 17, guiding=guiding, learned_roulette=False)
             s.run(passes=60)
             lum = s.luminance()[y0:y1, x0:x1].astype(np.float64)
             err = s.luminance_error()[y0:y1, x0:x1].astype(np.float64)

@@ -62,7 +62,7 @@ def sphere_layout():
     return vertices, triangles, patch, float(areas[patch].sum()), points, normals
 
 
-def render_sphere(rho, rays_per_pass, passes, seed=3, guiding=False):
+def render_sphere(rho, rays_per_pass, passes, seed=3, guiding=False, learned_roulette=True):
     vertices, triangles, patch, patch_area, points, normals = sphere_layout()
     scene = fx.Scene()
     scene.add_mesh(vertices, triangles[~patch], material=fx.Diffuse(rho), name="wall")
@@ -72,11 +72,20 @@ def render_sphere(rho, rays_per_pass, passes, seed=3, guiding=False):
     scene.sky = None
     scene.sun = None
     session = fx.Session(scene, sensors=fx.Sensors(points, normals), emission="uniform",
-                         seed=seed, rays_per_pass=rays_per_pass, guiding=guiding)
+                         seed=seed, rays_per_pass=rays_per_pass, guiding=guiding,
+                         learned_roulette=learned_roulette)
     session.run(passes=passes)
     # The patch emits from both sides; only the inner side's flux pi L A stays in the sphere.
     flux = math.pi * LUMINANCE * patch_area
     return session, flux
+
+
+def assert_sensors_read(session, ref):
+    """Every sensor within 2% of ref (the issue's tolerance, which covers the ~0.5% facet
+    error), with an estimated standard error below 0.5% so the check is meaningful."""
+    e, sigma = session.illuminance(), session.illuminance_error()
+    assert np.all(sigma / ref < 0.005), f"relative sigma {sigma / ref}"
+    np.testing.assert_allclose(e, ref, rtol=0.02)
 
 
 @pytest.mark.parametrize("rho", [0.5, 0.8])
@@ -86,10 +95,7 @@ def test_integrating_sphere(rho):
     check is meaningful."""
     session, flux = render_sphere(rho, rays_per_pass=1 << 18, passes=2)
     ref = flux / (4 * math.pi * R ** 2 * (1 - rho))
-    e = session.illuminance()
-    sigma = session.illuminance_error()
-    assert np.all(sigma / ref < 0.005), f"relative sigma {sigma / ref}"
-    np.testing.assert_allclose(e, ref, rtol=0.02)
+    assert_sensors_read(session, ref)
 
 
 def test_integrating_sphere_direct_only():
@@ -98,7 +104,4 @@ def test_integrating_sphere_direct_only():
     and not above points at the emitter-to-sensor connection rather than the bounces."""
     session, flux = render_sphere(0.0, rays_per_pass=1 << 18, passes=1)
     ref = flux / (4 * math.pi * R ** 2)
-    e = session.illuminance()
-    sigma = session.illuminance_error()
-    assert np.all(sigma / ref < 0.005), f"relative sigma {sigma / ref}"
-    np.testing.assert_allclose(e, ref, rtol=0.02)
+    assert_sensors_read(session, ref)
