@@ -80,7 +80,9 @@ def main() -> None:
         "to a real model. The last two columns are the median and the range of the ratio within",
         "single engine-raw pairs: how much the machine's load moved it during the run. Between",
         "the machine's spells the same code moves more: forward rays alone on the daylit room",
-        "have read from 42% to 59%, and with direct light in every pass from 49% to 75%.",
+        "read from 42% to 59% (sessions 14-18), and with direct light in every pass from 49%",
+        "to 75%. Since session 19 the learned roulette's bookkeeping (a slot looked up and a",
+        "record kept at every diffuse vertex) is part of the engine's time.",
         "",
         "| scene | direct light | threads | rays emitted | rays traced | engine | raw Embree "
         "| engine / raw | median pair | pairs |",
