@@ -1,6 +1,6 @@
 #pragma once
 // Cubic cells over a box, as small as a bound on their number allows: what the learned caches
-// over the scene (BounceGuide, Importance) index positions by.
+// over the scene (BounceGuide, PathImportance) index positions by.
 #include <cstddef>
 
 #include "math/vec3.h"
@@ -13,7 +13,6 @@ class CellGrid {
     // The cell holding x; points outside the box go to the nearest cell.
     int cell_of(Vec3 x) const;
     std::size_t cell_count() const { return static_cast<std::size_t>(nx_) * ny_ * nz_; }
-    double cell_size() const { return cell_size_; }
 
   private:
     Vec3 lo_;

@@ -207,7 +207,8 @@ void LightTracer::follow(Path p, Rng& rng, RayScratch& out, const Hit* first_hit
 
 LightTracer::Fate LightTracer::fate(const Path& p, Rgb reflected, uint32_t slot, bool reached,
                                     int room) const {
-    const double per_flux = importance_ ? importance_->copies_per_flux(slot) : -1.0;
+    // Not under a guide, whose feedback follows a single chain of vertices.
+    const double per_flux = importance_ && !guide_ ? importance_->copies_per_flux(slot) : -1.0;
     if (per_flux < 0) {
         const double survive = std::min(1.0, reflected.max() / (kRouletteFloor * p.roulette_flux));
         return {survive, split_count(reached, reflected / survive, room)};
@@ -218,7 +219,8 @@ LightTracer::Fate LightTracer::fate(const Path& p, Rgb reflected, uint32_t slot,
     // camera lands no heavier than a ray emitted toward it. Surviving at q alone, uniform's
     // rays on the inner room read an RMS of 57 in one seed of three (2.1-2.5 in the others).
     if (q < 1) return {std::min(1.0, std::max(q, reflected.max() / p.roulette_flux)), 1};
-    return {1.0, std::clamp(static_cast<int>(std::lround(q)), 1, std::max(1, room))};
+    return {1.0,
+            static_cast<int>(std::lround(std::min(q, static_cast<double>(std::max(1, room)))))};
 }
 
 int LightTracer::split_count(bool reached, Rgb flux, int room) const {

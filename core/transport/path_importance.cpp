@@ -48,7 +48,6 @@ void PathImportance::update(const std::vector<const Feedback*>& feedback, double
     if (!(rays > 0)) return;
     moment_per_ray_ += moment / rays;
     traced_per_ray_ += traced / rays;
-    passes_ += 1;
     scale_ = moment_per_ray_ > 0 ? std::sqrt(traced_per_ray_ / moment_per_ray_) : 0.0;
 }
 

@@ -7,8 +7,8 @@
 // the scene and facing, the second moment M of what the rest of a path added (Σ w_P y_P², as
 // the emission feedback weighs it, per unit flux²) and the rays the rest traced (C). The path
 // goes on as q = F sqrt((M / C) / (V / T)) copies: F is the flux leaving the vertex, V and T
-// an emitted ray's mean second moment and rays traced. q < 1 is a survival probability
-// (never below a floor, so any learned state is unbiased), q > 1 a number of copies.
+// an emitted ray's mean second moment and rays traced. q < 1 is a survival probability (the
+// tracer keeps it above zero, so any learned state is unbiased), q >= 1 a number of copies.
 #include <cstdint>
 #include <vector>
 
@@ -66,8 +66,8 @@ class PathImportance {
     std::vector<Sums> sums_;         // per slot
     std::vector<float> factor_;      // per slot, sqrt(M / C); -1 until it has learned
     std::vector<uint32_t> touched_;  // slots the pass's records reached, for update
-    double moment_per_ray_ = 0, traced_per_ray_ = 0, passes_ = 0;  // sums of the passes' means
-    double scale_ = 0;                                             // sqrt(T / V)
+    double moment_per_ray_ = 0, traced_per_ray_ = 0;  // sums of the passes' means
+    double scale_ = 0;                                // sqrt(T / V)
     uint32_t updates_ = 0;
 };
 

@@ -53,7 +53,7 @@ TEST(PathImportance, RecordsHoldWhatEveryLaterVertexOfASplitPathAdded) {
     const double wp = weights.pixel[0], ws = weights.sensor[0];
     RayScratch scratch(1, true);
     Tally tally(4, 1);
-    // Vertex 0 splits into copies that reach vertices 1 and 2; vertex 3 follows vertex 1.
+    // Vertex 0 splits into copies that reach vertices 1 and 3; vertex 2 follows vertex 1.
     scratch.count_traced();  // the emitted segment: no vertex's
     EXPECT_EQ(scratch.begin_vertex(-1, 10, 2.0), 0);
     scratch.add_pixel(0, Rgb(1.0));

@@ -130,9 +130,12 @@ TEST(PathSplitting, LearnedRouletteAndSplittingKeepEverySensorsMean) {
             const double sigma = std::sqrt((a.variance[s] + b.variance[s]) / n);
             EXPECT_NEAR(b.mean[s], a.mean[s], 4 * sigma) << "sensor " << s << ", " << per_flux;
         }
-        // Surviving 0.7 per vertex, where plain roulette waits until the flux is down to 0.1.
+        // Surviving 0.7 per vertex, where plain roulette waits until the flux is down to 0.1
+        // (measured 0.34x); split into 4 at the first vertex, 1.46x.
         if (per_flux < 1) {
             EXPECT_LT(b.traced, 0.7 * a.traced);
+        } else {
+            EXPECT_GT(b.traced, 1.2 * a.traced);
         }
     }
 }

@@ -25,7 +25,7 @@ INNER_ROOM = ROOT / "scenes/inner_room/inner_room.fenestra.json"
 @pytest.mark.parametrize("rho", [0.5, 0.8])
 def test_learned_roulette_integrating_sphere_is_exact(rho):
     """Every wall sensor reads Phi / (4 pi R^2 (1 - rho)) within 2%, σ below 0.5%, with the
-    paths' roulette and splitting learned after the first pass."""
+    paths' roulette and splitting learned from the second pass's records on."""
     session, flux = render_sphere(rho, rays_per_pass=1 << 16, passes=8)
     assert session.stats()["emission_state"]["roulette_slots_learned"] > 0
     ref = flux / (4 * math.pi * R ** 2 * (1 - rho))

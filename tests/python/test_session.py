@@ -17,16 +17,18 @@ SCENE = ROOT / "scenes/daylit_room/daylit_room.fenestra.json"
 def test_restart_with_a_new_camera_equals_a_fresh_session(first_width, first_height):
     """Same seed and threads: a restarted session repeats a fresh one bit for bit. Also from
     a film so large that it had fewer chunks (2 instead of 8 on 2 threads): restart sizes them
-    anew."""
+    anew. With the fixed roulette: restart keeps what the learned one learned, by design."""
     scene = fx.load_scene(str(SCENE))
     other = fx.Camera((1.0, 3.5, 1.5), (4.0, 0.0, 1.0), fov=60, width=48, height=36)
     first = None if first_width is None else fx.Camera(
         (1.0, 3.5, 1.5), (4.0, 0.0, 1.0), fov=60, width=first_width, height=first_height)
-    s = fx.Session(scene, camera=first, seed=5, threads=2, rays_per_pass=1 << 14)
+    s = fx.Session(scene, camera=first, seed=5, threads=2, rays_per_pass=1 << 14,
+                   learned_roulette=False)
     s.run(passes=1 if first else 3)
     s.restart(other)
     s.run(passes=4)
-    fresh = fx.Session(scene, camera=other, seed=5, threads=2, rays_per_pass=1 << 14)
+    fresh = fx.Session(scene, camera=other, seed=5, threads=2, rays_per_pass=1 << 14,
+                       learned_roulette=False)
     fresh.run(passes=4)
     assert s.stats()["passes"] == 4
     assert np.array_equal(s.luminance(), fresh.luminance())
