@@ -9,6 +9,9 @@
 // goes on as q = F sqrt((M / C) / (V / T)) copies: F is the flux leaving the vertex, V and T
 // an emitted ray's mean second moment and rays traced. q < 1 is a survival probability (the
 // tracer keeps it above zero, so any learned state is unbiased), q >= 1 a number of copies.
+// M and C are recorded as the rest of the path went, after the vertex's own decision, so a
+// slot settles near the root of EARS's q: damped, and measured better than the full q
+// (docs/ARCHITECTURE.md).
 #include <cstdint>
 #include <vector>
 
