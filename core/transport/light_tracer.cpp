@@ -177,6 +177,7 @@ void LightTracer::follow(Path p, Rng& rng, RayScratch& out, const Hit* first_hit
         const Vec3 x = hit.point + side * scene_.epsilon();
         const Rgb reflected = p.flux * m.reflectance;
         const uint32_t slot = importance_ ? importance_->slot_of(x, side) : RayScratch::kNoSlot;
+        if (importance_) importance_->prefetch(slot);
         p.parent = out.begin_vertex(p.parent, slot, reflected.luminance());
         const int pixel = connect_to_camera(x, side, reflected / kPi, out);
         // Where the ray entered the visible scene: its first diffuse vertex, past any glass.

@@ -52,6 +52,10 @@ class PathImportance {
         return factor_[slot] >= 0 && scale_ > 0 ? factor_[slot] * scale_ : -1.0;
     }
 
+    // The slot's entry is read after the vertex's connections: fetched now, it is in cache by
+    // then (a miss there was 2.4% of a daylit render's time).
+    void prefetch(uint32_t slot) const { __builtin_prefetch(&factor_[slot]); }
+
     // Between passes: adds the pass's feedback (in the given order, so results do not depend
     // on scheduling) from `rays` emitted rays.
     void update(const std::vector<const Feedback*>& feedback, double rays);
