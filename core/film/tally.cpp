@@ -45,7 +45,10 @@ void RayScratch::add_sensor(int sensor, double lux) {
     if (!(lux > 0)) return;
     if (sensor_value_[sensor] == 0.0) sensors_touched_.push_back(sensor);
     sensor_value_[sensor] += lux;
-    sensor_feedback_[sensor] += feedback_scale_ * lux;
+    if (feedback_scale_ == 1.0)
+        sensor_unsplit_[sensor] += lux;
+    else
+        sensor_split_sq_[sensor] += feedback_scale_ * feedback_scale_ * lux * lux;
     if (by_vertex_) sensor_samples_.push_back({sensor, vertex_, lux});
 }
 
@@ -135,9 +138,11 @@ double RayScratch::fold_into(Tally& tally, const FeedbackWeights& weights,
         double e = sensor_value_[s];
         tally.sensor_sum[s] += e;
         tally.sensor_sq[s] += e * e;
-        sum_sq += weights.sensor[s] * sensor_feedback_[s] * sensor_feedback_[s];
+        // With u the light before any split: (1/c) Σ_k (u + c y_k)² over the copies' samples.
+        const double u = sensor_unsplit_[s];
+        sum_sq += weights.sensor[s] * (u * u + 2 * u * (e - u) + sensor_split_sq_[s]);
         moment += weights.sensor[s] * e * e;
-        sensor_value_[s] = sensor_feedback_[s] = 0.0;
+        sensor_value_[s] = sensor_unsplit_[s] = sensor_split_sq_[s] = 0.0;
     }
     // After the pixel loop: the entry pixel is among pixels_, so it is in `touched` now.
     if (entry_ >= 0) tally.entries[entry_] += 1;

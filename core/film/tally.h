@@ -57,7 +57,10 @@ class alignas(64) RayScratch {
     // `by_vertex`: guided bounces or path importance learn what came after each vertex, so
     // sensor samples are kept by vertex too.
     RayScratch(std::size_t sensors, bool by_vertex)
-        : sensor_value_(sensors, 0.0), sensor_feedback_(sensors, 0.0), by_vertex_(by_vertex) {}
+        : sensor_value_(sensors, 0.0),
+          sensor_unsplit_(sensors, 0.0),
+          sensor_split_sq_(sensors, 0.0),
+          by_vertex_(by_vertex) {}
     static constexpr uint32_t kNoSlot = 0xFFFFFFFF;
     // Each diffuse vertex opens with this, so that guided bounces and path importance learn
     // what came after them: the vertex the path left before it (-1: the source), and for path
@@ -83,7 +86,10 @@ class alignas(64) RayScratch {
     // would have fed back. Splitting lowers the ray's own second moment; fed back as it is, it
     // starved the leaves the learned density neglects, which only heavy (split) rays find
     // (inner room, 20 s, 4 seeds: adaptive's RMS 1.5 unsplit, 4.0 split; so fed back, 2.1
-    // against 1.6 over 8 seeds, one of them heavy).
+    // against 1.6 over 8 seeds, one of them heavy). A sensor's split samples are squared one
+    // by one: every copy reaches the same sensors, and the square of their scaled sum fed back
+    // up to `copies` times what the unsplit path would (a pixel's copies land on different
+    // pixels, so its sum is kept).
     void set_copies(double copies) { feedback_scale_ = std::sqrt(copies); }
     void add_sensor(int sensor, double lux);
     // The pixel that sees the ray's first diffuse vertex (it also got that vertex's add_pixel).
@@ -128,7 +134,9 @@ class alignas(64) RayScratch {
     };
     std::vector<PixelSample> pixels_;
     std::vector<double> sensor_value_;
-    std::vector<double> sensor_feedback_;  // Σ feedback_scale x lux, for fold_into's Σ w y²
+    // For fold_into's Σ w y²: per sensor, Σ lux before any split and Σ (feedback_scale x lux)²
+    // after one.
+    std::vector<double> sensor_unsplit_, sensor_split_sq_;
     std::vector<int> sensors_touched_;
     std::vector<SensorSample> sensor_samples_;  // by vertex, for record_bounces
     struct Vertex {

@@ -15,6 +15,8 @@ namespace {
 
 // How often, in rays or pixels, workers look at the stop flag: well under 0.2 s of work.
 constexpr int kStopCheckInterval = 64;
+// And in rays traced: a split ray's paths can trace many (up to LightTracer::kMaxCopies wait).
+constexpr uint64_t kStopCheckTraced = 1 << 14;
 // A path that reaches a receiver splits when it carries more than this many times the median
 // flux that last pass's useful rays were emitted with (LightTracer::set_split_flux). Rays of
 // `uniform` all carry about the same, so only a mixture's heavy rays split.
@@ -181,13 +183,14 @@ bool Session::run_pass(const std::function<bool()>& stop) {
                     std::vector<Hit> first_hits(batch.size());
                     Rng rng(pass_seed, static_cast<uint64_t>(c));
                     const uint64_t end = n * (c + 1) / chunks;
-                    uint64_t next_check = 0;
+                    uint64_t next_check = 0, next_traced_check = kStopCheckTraced;
+                    auto stopped = [&] {
+                        if (aborted || stop()) aborted = true;
+                        return aborted.load();
+                    };
                     for (uint64_t i = n * c / chunks; i < end; i += batch.size()) {
                         if (i >= next_check) {
-                            if (aborted || stop()) {
-                                aborted = true;
-                                return;
-                            }
+                            if (stopped()) return;
                             next_check = i + kStopCheckInterval;
                         }
                         const int m = static_cast<int>(std::min<uint64_t>(batch.size(), end - i));
@@ -225,6 +228,10 @@ bool Session::run_pass(const std::function<bool()>& stop) {
                                      ray.second_cell,
                                      {g_over_p > 0 ? sum_sq / (g_over_p * g_over_p) : 0.0, sum_sq,
                                       traced}});
+                            if (tally.traced >= next_traced_check) {
+                                if (stopped()) return;
+                                next_traced_check = tally.traced + kStopCheckTraced;
+                            }
                         }
                     }
                 }

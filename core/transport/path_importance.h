@@ -5,13 +5,13 @@
 // camera cannot see costs several bounces for nothing, one that lands on a sunlit floor the
 // camera sees goes on as a single path. Here every diffuse vertex looks up, for its cell of
 // the scene and facing, the second moment M of what the rest of a path added (Σ w_P y_P², as
-// the emission feedback weighs it, per unit flux²) and the rays the rest traced (C). The path
+// the emission feedback weighs it, per unit flux²) and the rays traced from it on (C). The path
 // goes on as q = F sqrt((M / C) / (V / T)) copies: F is the flux leaving the vertex, V and T
 // an emitted ray's mean second moment and rays traced. q < 1 is a survival probability (the
 // tracer keeps it above zero, so any learned state is unbiased), q >= 1 a number of copies.
 // M and C are recorded as the rest of the path went, after the vertex's own decision, so a
-// slot settles near the root of EARS's q: damped, and measured better than the full q
-// (docs/ARCHITECTURE.md).
+// slot learns EARS's q over the q it applied, which settles near the root of EARS's q: damped,
+// and measured better than the full q (docs/ARCHITECTURE.md).
 #include <cstdint>
 #include <vector>
 
@@ -27,7 +27,8 @@ class PathImportance {
         double min_samples = 64;  // a slot decides once it has this many records
     };
     // One diffuse vertex's feedback: its slot, the flux luminance leaving it (before roulette),
-    // the second moment of what the vertices after it added and the rays they traced.
+    // the second moment of what the vertices after it added, and the rays traced from it on
+    // (its own connections and everything after them).
     struct Record {
         uint32_t slot;
         float flux, later_moment, later_traced;
@@ -54,7 +55,11 @@ class PathImportance {
 
     // The slot's entry is read after the vertex's connections: fetched now, it is in cache by
     // then (a miss there was 2.4% of a daylit render's time).
-    void prefetch(uint32_t slot) const { __builtin_prefetch(&factor_[slot]); }
+    void prefetch([[maybe_unused]] uint32_t slot) const {
+#if defined(__GNUC__)
+        __builtin_prefetch(&factor_[slot]);
+#endif
+    }
 
     // Between passes: adds the pass's feedback (in the given order, so results do not depend
     // on scheduling) from `rays` emitted rays.

@@ -171,5 +171,22 @@ TEST(RayScratchFeedback, CopiesFeedBackWhatTheUnsplitPathWould) {
     EXPECT_NEAR(scratch.fold_into(tally, weights), 1.0, 1e-12);
 }
 
+// Every copy reaches the same sensor: the feedback is the mean over the copies of what each,
+// carrying the whole path's flux after the light the path brought before the split, would
+// have fed back. The square of the copies' scaled sum was that times nearly `copies`.
+TEST(RayScratchFeedback, CopiesThatReachOneSensorFeedBackWhatTheUnsplitPathWould) {
+    FeedbackWeights weights(0, 1);
+    weights.sensor = {1};
+    Tally tally(0, 1);
+    RayScratch scratch(1, false);
+    scratch.add_sensor(0, 0.5);  // before the split
+    scratch.set_copies(4);
+    for (const double lux : {0.25, 0.25, 0.1, 0.4}) scratch.add_sensor(0, lux);
+    // (1/4) Σ_k (0.5 + 4 y_k)²: copies standing for paths that brought 1, 1, 0.4 and 1.6.
+    const double unsplit = (1.5 * 1.5 + 1.5 * 1.5 + 0.9 * 0.9 + 2.1 * 2.1) / 4;
+    EXPECT_NEAR(scratch.fold_into(tally, weights), unsplit, 1e-12);
+    EXPECT_NEAR(tally.sensor_sq[0], 1.5 * 1.5, 1e-12);  // the film keeps the true value
+}
+
 }  // namespace
 }  // namespace fenestra

@@ -99,6 +99,26 @@ TEST(PathSplitting, KeepsEverySensorsMeanAndLowersItsVariance) {
     }
 }
 
+// Asked for more copies than may wait, a path goes on as the most that may (kMaxCopies less
+// those already waiting), and the readings keep their means.
+TEST(PathSplitting, MoreCopiesThanMayWaitKeepEverySensorsMean) {
+    const Scene scene(closed_room());
+    const Receivers receivers = wall_sensors();
+    const LightTracer plain(scene, receivers);
+    LightTracer split(scene, receivers);
+    // 0.7 leaving the first vertex asks for 1.5 kMaxCopies; each copy's next vertex asks again.
+    split.set_split_flux(0.7 / (1.5 * LightTracer::kMaxCopies));
+    const int n = 400;
+    const Readings a = trace_rays(plain, receivers, 50 * n, 31),
+                   b = trace_rays(split, receivers, n, 32);
+    for (std::size_t s = 0; s < a.mean.size(); ++s) {
+        const double sigma = std::sqrt(a.variance[s] / (50 * n) + b.variance[s] / n);
+        EXPECT_NEAR(b.mean[s], a.mean[s], 4 * sigma) << "sensor " << s;
+    }
+    // The copies split again until their flux fell to the split flux: some 380 paths a ray.
+    EXPECT_GT(b.traced, LightTracer::kMaxCopies * a.traced / 2);
+}
+
 // A path importance over the whole room (one cell) whose every slot asks for `per_flux` copies
 // per unit flux leaving a vertex.
 PathImportance learned_everywhere(const Scene& scene, double per_flux) {
