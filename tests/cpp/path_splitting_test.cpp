@@ -115,7 +115,7 @@ TEST(PathSplitting, MoreCopiesThanMayWaitKeepEverySensorsMean) {
         const double sigma = std::sqrt(a.variance[s] / (50 * n) + b.variance[s] / n);
         EXPECT_NEAR(b.mean[s], a.mean[s], 4 * sigma) << "sensor " << s;
     }
-    // The copies split again until their flux fell to the split flux: some 380 paths a ray.
+    // The copies split again until their flux fell to the split flux: hundreds of paths a ray.
     EXPECT_GT(b.traced, LightTracer::kMaxCopies * a.traced / 2);
 }
 
