@@ -21,7 +21,6 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__)
     p.add_argument("--seconds", type=float, default=60.0, help="time per strategy and seed")
     p.add_argument("--reference-seconds", type=float, default=600.0)
-    p.add_argument("--seeds", type=int, default=4, help="runs per strategy (heavy tails)")
     args = p.parse_args()
     # The reference is unbiased for any marking: portal with defensive mixing, window + door.
     ref = reference(Strategy("portal", SCENE, "portal", 0.1), args.reference_seconds,
@@ -32,26 +31,22 @@ def main() -> None:
         Strategy("portal, window + door (α = 0)", SCENE, "portal", 0.0),
         Strategy("portal, gap only (α = 0)", GAP, "portal", 0.0),
         Strategy("portal, gap only (α = 0.1)", GAP, "portal", 0.1),
-        # The article's baseline: no optimization, paths ended by the fixed roulette.
-        Strategy("uniform, fixed roulette", SCENE, "uniform", learned_roulette=False),
     ]
     # Camera only, as the learned-density benchmark: the useful fraction is then the share
     # of rays that reach the image.
-    results = compare(strategies, ref, args.seconds, camera_only=True, seeds=args.seeds)
+    results = compare(strategies, ref, args.seconds, camera_only=True)
     update_section("portal_table1", "\n".join([
         "## Portal emission on the inner room (the article's Table 1)",
         "",
         f"Equal time: {args.seconds:g} s per strategy and seed on all cores, camera only; RMS of",
-        f"the per-pixel error over the scene's region, averaged over {args.seeds} seeds (each",
-        "seed's own RMS beside it), against a "
+        "the per-pixel error over the scene's region, averaged over two seeds (each seed's",
+        "own RMS beside it), against a "
         f"{args.reference_seconds:g} s reference",
         "(portal, window + door, α = 0.1, unbiased for any marking) whose own variance is",
         "removed. α = 0 is the article's pure method: it misses light that reaches the openings",
         "after a bounce outside (ground ρ = 0.2 here), and with only the gap marked the light",
         "that reaches the gap after a bounce in the outer room. The article: uniform RMS 30.3,",
         "portal 11.7 (2.6x lower), gap 5.7x too dark. Target: portal >= 3x lower RMS than uniform.",
-        "`uniform` has the learned roulette, as every row but the last: the article's `uniform`",
-        "is the last row's, no optimization.",
         "",
         table(results, ref, f"portal α = 0.1, {args.reference_seconds:g} s"),
     ]))

@@ -39,10 +39,10 @@ class LightTracer {
     // as it says (PathImportance) instead of against the emitted flux and the split flux. Not
     // with a guide, whose feedback follows a single chain of vertices.
     void set_importance(const PathImportance* importance) { importance_ = importance; }
-    // At most this many of a ray's paths wait at a time. 16 held back the paths that pass the
-    // inner room's 2 cm gap, which the learned roulette asks to split further (inner room,
-    // 20 s, seeds 1-4: `portal` RMS 0.55 -> 0.28, `uniform` 3.6 -> 2.8).
-    static constexpr int kMaxCopies = 256;
+    // At most this many of a ray's paths wait at a time. 256 split the inner room's gap paths
+    // further (20 s, seeds 1-4: `portal` RMS 0.55 -> 0.28) but made the fixed-pass tests with
+    // sensors several times slower (docs/PERFORMANCE.md, session 20).
+    static constexpr int kMaxCopies = 16;
 
   private:
     // A path's state where it leaves a vertex (or the source).

@@ -84,7 +84,7 @@ TEST(PathSplitting, KeepsEverySensorsMeanAndLowersItsVariance) {
     const Receivers receivers = wall_sensors();
     const LightTracer plain(scene, receivers);
     LightTracer split(scene, receivers);
-    // The first vertex reflects 0.7: it goes on as 18 copies of 0.039 each, which do not split
+    // The first vertex reflects 0.7: it goes on as 16 copies of 0.044 each, which do not split
     // again (their flux only falls).
     split.set_split_flux(0.04);
 
@@ -93,8 +93,8 @@ TEST(PathSplitting, KeepsEverySensorsMeanAndLowersItsVariance) {
     for (std::size_t s = 0; s < a.mean.size(); ++s) {
         const double sigma = std::sqrt((a.variance[s] + b.variance[s]) / n);
         EXPECT_NEAR(b.mean[s], a.mean[s], 4 * sigma) << "sensor " << s;
-        // The first vertex's own connection keeps its variance; what the 18 copies bring after
-        // it has an eighteenth of its own (measured: 0.43-0.56x).
+        // The first vertex's own connection keeps its variance; what the 16 copies bring after
+        // it has a sixteenth of its own (measured: 0.55x in all).
         EXPECT_LT(b.variance[s], 0.7 * a.variance[s]) << "sensor " << s;
     }
 }
@@ -115,7 +115,7 @@ TEST(PathSplitting, MoreCopiesThanMayWaitKeepEverySensorsMean) {
         const double sigma = std::sqrt(a.variance[s] / (50 * n) + b.variance[s] / n);
         EXPECT_NEAR(b.mean[s], a.mean[s], 4 * sigma) << "sensor " << s;
     }
-    // The copies split again until their flux fell to the split flux: hundreds of paths a ray.
+    // The copies split again until their flux fell to the split flux: some 30 paths a ray.
     EXPECT_GT(b.traced, LightTracer::kMaxCopies * a.traced / 2);
 }
 

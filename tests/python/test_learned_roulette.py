@@ -70,8 +70,7 @@ def test_learned_roulette_traces_fewer_rays_for_the_same_error_on_the_inner_room
     estimated variance) is below half of the fixed roulette's, in each of three seeds, at the
     same number of emitted rays. Tests do not time; this is the efficiency in rays.
 
-    Seeds 1-3 measured 0.04-0.08 (session 20; 0.06-0.09 with at most 16 copies of a ray
-    waiting), with 0-3% of the region's pixels still dark against 88-89%
+    Seeds 1-3 measured 0.06-0.09, with 1-6% of the region's pixels still dark against 88-89%
     with the fixed roulette (whose dark pixels count as no variance: the ratio flatters it).
     In time, session 19 measured the region's RMS at 2.06 fixed and 0.56 learned (20 s,
     seeds 1-3, against the 240 s reference)."""
