@@ -138,17 +138,18 @@ void LightTracer::trace(const EmittedRay& ray, Rng& rng, RayScratch& out,
     // (unless a guide draws them; then nobody asks).
     const bool outside = portal_bounce_ && !guide_ && ray.source != Source::Surface;
     std::vector<Path> pending;  // allocates only when a path splits
+    int spare = kMaxPaths - 1;
     follow({ray.origin, ray.direction, ray.flux, ray.flux.max(), 0.0, 1.0, 0, -1, outside, true},
-           rng, out, first_hit, pending);
+           rng, out, first_hit, pending, spare);
     while (!pending.empty()) {
         const Path p = pending.back();
         pending.pop_back();
-        follow(p, rng, out, nullptr, pending);
+        follow(p, rng, out, nullptr, pending, spare);
     }
 }
 
 void LightTracer::follow(Path p, Rng& rng, RayScratch& out, const Hit* first_hit,
-                         std::vector<Path>& pending) const {
+                         std::vector<Path>& pending, int& spare) const {
     out.set_copies(p.copies);
     out.resume_at(p.parent);
     for (; p.vertex < kMaxVertices; ++p.vertex) {
@@ -184,12 +185,12 @@ void LightTracer::follow(Path p, Rng& rng, RayScratch& out, const Hit* first_hit
         if (p.first_diffuse && pixel >= 0) out.set_entry(pixel);
         p.first_diffuse = false;
         const bool reached = connect_to_sensors(x, side, reflected / kPi, out) || pixel >= 0;
-        const Fate f =
-            fate(p, reflected, slot, reached, kMaxCopies - static_cast<int>(pending.size()));
+        const Fate f = fate(p, reflected, slot, reached, spare + 1);
         if (rng.uniform() >= f.survive) return;
         p.flux = reflected / f.survive;
         const int copies = f.copies;
         if (copies > 1) {
+            spare -= copies - 1;
             p.flux = p.flux / copies;
             p.roulette_flux /= copies;
             p.copies *= copies;

@@ -30,19 +30,19 @@ class LightTracer {
     void trace(const EmittedRay& ray, Rng& rng, RayScratch& out,
                const Hit* first_hit = nullptr) const;
     // Splitting: a path that reaches a receiver carrying more than this flux luminance goes on
-    // as up to kMaxCopies independent copies, each with its share (0: never). Rays whose weight
-    // the emission density left large (defensive rays on paths it neglects) then spread their
-    // later bounces over the camera's view instead of landing as a few heavy samples. Off under
-    // a guide, whose feedback follows a single chain of vertices.
+    // as independent copies (up to kMaxPaths in all), each with its share (0: never). Rays whose
+    // weight the emission density left large (defensive rays on paths it neglects) then spread
+    // their later bounces over the camera's view instead of landing as a few heavy samples. Off
+    // under a guide, whose feedback follows a single chain of vertices.
     void set_split_flux(double flux_luminance) { split_flux_ = flux_luminance; }
     // With a learned path importance, a vertex whose slot has learned plays roulette or splits
     // as it says (PathImportance) instead of against the emitted flux and the split flux. Not
     // with a guide, whose feedback follows a single chain of vertices.
     void set_importance(const PathImportance* importance) { importance_ = importance; }
-    // At most this many of a ray's paths wait at a time. 256 split the inner room's gap paths
-    // further (20 s, seeds 1-4: `portal` RMS 0.55 -> 0.28) but made the fixed-pass tests with
-    // sensors several times slower (docs/PERFORMANCE.md, session 20).
-    static constexpr int kMaxCopies = 16;
+    // At most this many paths per emitted ray, counting every copy split off on the way: a
+    // bound on its work. Bounding only the copies waiting at a time let copies split again
+    // without end (docs/PERFORMANCE.md, session 20).
+    static constexpr int kMaxPaths = 64;
 
   private:
     // A path's state where it leaves a vertex (or the source).
@@ -56,9 +56,10 @@ class LightTracer {
         int parent;  // the last diffuse vertex's number in the ray's scratch, -1 at the source
         bool outside, first_diffuse;
     };
-    // Follows p until it ends; copies split off are appended to `pending`.
-    void follow(Path p, Rng& rng, RayScratch& out, const Hit* first_hit,
-                std::vector<Path>& pending) const;
+    // Follows p until it ends; copies split off are appended to `pending` and taken from
+    // `spare`, how many more paths the ray may make.
+    void follow(Path p, Rng& rng, RayScratch& out, const Hit* first_hit, std::vector<Path>& pending,
+                int& spare) const;
     // How many copies a path leaving a vertex goes on as, with room for `room`.
     int split_count(bool reached, Rgb flux, int room) const;
     // Roulette and splitting at a vertex whose light leaves with flux `reflected`: the path's

@@ -84,7 +84,7 @@ TEST(PathSplitting, KeepsEverySensorsMeanAndLowersItsVariance) {
     const Receivers receivers = wall_sensors();
     const LightTracer plain(scene, receivers);
     LightTracer split(scene, receivers);
-    // The first vertex reflects 0.7: it goes on as 16 copies of 0.044 each, which do not split
+    // The first vertex reflects 0.7: it goes on as 18 copies of 0.039 each, which do not split
     // again (their flux only falls).
     split.set_split_flux(0.04);
 
@@ -93,21 +93,21 @@ TEST(PathSplitting, KeepsEverySensorsMeanAndLowersItsVariance) {
     for (std::size_t s = 0; s < a.mean.size(); ++s) {
         const double sigma = std::sqrt((a.variance[s] + b.variance[s]) / n);
         EXPECT_NEAR(b.mean[s], a.mean[s], 4 * sigma) << "sensor " << s;
-        // The first vertex's own connection keeps its variance; what the 16 copies bring after
-        // it has a sixteenth of its own (measured: 0.55x in all).
+        // The first vertex's own connection keeps its variance; what the 18 copies bring after
+        // it has an eighteenth of its own.
         EXPECT_LT(b.variance[s], 0.7 * a.variance[s]) << "sensor " << s;
     }
 }
 
-// Asked for more copies than may wait, a path goes on as the most that may (kMaxCopies less
-// those already waiting), and the readings keep their means.
-TEST(PathSplitting, MoreCopiesThanMayWaitKeepEverySensorsMean) {
+// Asked for more copies than a ray may make, a path goes on as the most it may (kMaxPaths in
+// all), its copies split no further, and the readings keep their means.
+TEST(PathSplitting, MoreCopiesThanARayMayMakeKeepEverySensorsMean) {
     const Scene scene(closed_room());
     const Receivers receivers = wall_sensors();
     const LightTracer plain(scene, receivers);
     LightTracer split(scene, receivers);
-    // 0.7 leaving the first vertex asks for 1.5 kMaxCopies; each copy's next vertex asks again.
-    split.set_split_flux(0.7 / (1.5 * LightTracer::kMaxCopies));
+    // 0.7 leaving the first vertex asks for 1.5 kMaxPaths; each copy's next vertex asks again.
+    split.set_split_flux(0.7 / (1.5 * LightTracer::kMaxPaths));
     const int n = 400;
     const Readings a = trace_rays(plain, receivers, 50 * n, 31),
                    b = trace_rays(split, receivers, n, 32);
@@ -115,8 +115,10 @@ TEST(PathSplitting, MoreCopiesThanMayWaitKeepEverySensorsMean) {
         const double sigma = std::sqrt(a.variance[s] / (50 * n) + b.variance[s] / n);
         EXPECT_NEAR(b.mean[s], a.mean[s], 4 * sigma) << "sensor " << s;
     }
-    // The copies split again until their flux fell to the split flux: some 30 paths a ray.
-    EXPECT_GT(b.traced, LightTracer::kMaxCopies * a.traced / 2);
+    // kMaxPaths copies, each tracing what a path from the first vertex on does: less than
+    // kMaxPaths whole rays. Copies that split again would trace more.
+    EXPECT_GT(b.traced, LightTracer::kMaxPaths * a.traced / 2);
+    EXPECT_LT(b.traced, LightTracer::kMaxPaths * a.traced);
 }
 
 // A path importance over the whole room (one cell) whose every slot asks for `per_flux` copies
