@@ -15,7 +15,7 @@ namespace {
 
 // How often, in rays or pixels, workers look at the stop flag: well under 0.2 s of work.
 constexpr int kStopCheckInterval = 64;
-// And in rays traced: a split ray's paths can trace many (up to LightTracer::kMaxPaths).
+// And in rays traced: a split ray's paths can trace many (up to LightTracer::kMaxPaths paths).
 constexpr uint64_t kStopCheckTraced = 1 << 14;
 // A path that reaches a receiver splits when it carries more than this many times the median
 // flux that last pass's useful rays were emitted with (LightTracer::set_split_flux). Rays of

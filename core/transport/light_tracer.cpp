@@ -138,6 +138,7 @@ void LightTracer::trace(const EmittedRay& ray, Rng& rng, RayScratch& out,
     // (unless a guide draws them; then nobody asks).
     const bool outside = portal_bounce_ && !guide_ && ray.source != Source::Surface;
     std::vector<Path> pending;  // allocates only when a path splits
+    // First come, first served: the path followed first, and its latest copies, may use it all.
     int spare = kMaxPaths - 1;
     follow({ray.origin, ray.direction, ray.flux, ray.flux.max(), 0.0, 1.0, 0, -1, outside, true},
            rng, out, first_hit, pending, spare);
@@ -190,7 +191,7 @@ void LightTracer::follow(Path p, Rng& rng, RayScratch& out, const Hit* first_hit
         p.flux = reflected / f.survive;
         const int copies = f.copies;
         if (copies > 1) {
-            spare -= copies - 1;
+            spare -= copies - 1;  // copies whose bounce fails count too: it bounds paths made
             p.flux = p.flux / copies;
             p.roulette_flux /= copies;
             p.copies *= copies;

@@ -41,7 +41,7 @@ class LightTracer {
     void set_importance(const PathImportance* importance) { importance_ = importance; }
     // At most this many paths per emitted ray, counting every copy split off on the way: a
     // bound on its work. Bounding only the copies waiting at a time let copies split again
-    // without end (docs/PERFORMANCE.md, session 20).
+    // without end (docs/PERFORMANCE.md, session 21).
     static constexpr int kMaxPaths = 64;
 
   private:

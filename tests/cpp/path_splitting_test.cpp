@@ -106,7 +106,7 @@ TEST(PathSplitting, MoreCopiesThanARayMayMakeKeepEverySensorsMean) {
     const Receivers receivers = wall_sensors();
     const LightTracer plain(scene, receivers);
     LightTracer split(scene, receivers);
-    // 0.7 leaving the first vertex asks for 1.5 kMaxPaths; each copy's next vertex asks again.
+    // 0.7 leaving the first vertex asks for 1.5 kMaxPaths; each copy's next vertex asks for 2.
     split.set_split_flux(0.7 / (1.5 * LightTracer::kMaxPaths));
     const int n = 400;
     const Readings a = trace_rays(plain, receivers, 50 * n, 31),

@@ -70,8 +70,9 @@ def test_learned_roulette_traces_fewer_rays_for_the_same_error_on_the_inner_room
     estimated variance) is below half of the fixed roulette's, in each of three seeds, at the
     same number of emitted rays. Tests do not time; this is the efficiency in rays.
 
-    Seeds 1-3 measured 0.06-0.09, with 1-6% of the region's pixels still dark against 88-89%
-    with the fixed roulette (whose dark pixels count as no variance: the ratio flatters it).
+    Seeds 1-3 measured 0.05-0.08 (0.06-0.09 in session 19), with 1-3% of the region's pixels
+    still dark against 88-89% with the fixed roulette (whose dark pixels count as no variance:
+    the ratio flatters it).
     In time, session 19 measured the region's RMS at 2.06 fixed and 0.56 learned (20 s,
     seeds 1-3, against the 240 s reference)."""
     scene = fx.load_scene(str(INNER_ROOM))
