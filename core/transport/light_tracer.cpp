@@ -222,8 +222,7 @@ LightTracer::Fate LightTracer::fate(const Path& p, Rgb reflected, uint32_t slot,
     // camera lands no heavier than a ray emitted toward it. Surviving at q alone, uniform's
     // rays on the inner room read an RMS of 57 in one seed of three (2.1-2.5 in the others).
     if (q < 1) return {std::min(1.0, std::max(q, reflected.max() / p.roulette_flux)), 1};
-    return {1.0,
-            static_cast<int>(std::lround(std::min(q, static_cast<double>(std::max(1, room)))))};
+    return {1.0, static_cast<int>(std::lround(std::min(q, static_cast<double>(room))))};
 }
 
 int LightTracer::split_count(bool reached, Rgb flux, int room) const {

@@ -60,7 +60,7 @@ class LightTracer {
     // `spare`, how many more paths the ray may make.
     void follow(Path p, Rng& rng, RayScratch& out, const Hit* first_hit, std::vector<Path>& pending,
                 int& spare) const;
-    // How many copies a path leaving a vertex goes on as, with room for `room`.
+    // How many copies a path leaving a vertex goes on as, with room for `room` (at least 1).
     int split_count(bool reached, Rgb flux, int room) const;
     // Roulette and splitting at a vertex whose light leaves with flux `reflected`: the path's
     // survival probability, and how many copies a survivor goes on as.
