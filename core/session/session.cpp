@@ -311,10 +311,23 @@ bool Session::run_pass(const std::function<bool()>& stop) {
     useful_per_pass_.push_back(n ? static_cast<double>(useful) / n : 0.0);
     if (strategy_->learns() || guide_ || importance_) {  // a pass over the film, where used
         std::vector<double> luminance(receivers_.pixel_count()), illuminance(sensor_count());
-        for (std::size_t p = 0; p < luminance.size(); ++p) luminance[p] = pixel_mean(p).luminance();
-        for (std::size_t s = 0; s < illuminance.size(); ++s)
+        // What the forward rays can change: the variance of one ray's sample.
+        std::vector<double> luminance_variance(luminance.size()),
+            illuminance_variance(illuminance.size());
+        const auto per_ray = [&](double sum, double sum_sq) {
+            const double mean = sum / double(rays_);
+            return std::max(0.0, sum_sq / double(rays_) - mean * mean);
+        };
+        for (std::size_t p = 0; p < luminance.size(); ++p) {
+            luminance[p] = pixel_mean(p).luminance();
+            luminance_variance[p] = per_ray(forward_.pixel(p).luminance(), forward_.pixel_sq[p]);
+        }
+        for (std::size_t s = 0; s < illuminance.size(); ++s) {
             illuminance[s] = sensor_estimate(s).mean;
-        feedback_weights_ = FeedbackWeights::relative(luminance, illuminance);
+            illuminance_variance[s] = per_ray(forward_.sensor_sum[s], forward_.sensor_sq[s]);
+        }
+        feedback_weights_ = FeedbackWeights::relative(luminance, illuminance, luminance_variance,
+                                                      illuminance_variance);
     }
     for (auto& chunk : chunk_feedback_) {  // in chunk order: the same sums whatever the scheduling
         EmittedRay ray;

@@ -147,6 +147,21 @@ TEST(FeedbackWeights, InverseSquaresFlooredAtATenthOfTheMeanSensorsCountAsTheIma
     EXPECT_DOUBLE_EQ(sensors_only.sensor[0], 1.0 / 2500.0);
 }
 
+TEST(FeedbackWeights, SensorsTogetherWeighAsMuchVarianceAsTheImage) {
+    // Unscaled, the image's Σ w Var is 400/200² + 100/100² + 1/10² = 0.03 and the sensors'
+    // 4900/700² + 100/100² = 0.02: the sensors' weights are scaled by 1.5.
+    const FeedbackWeights w =
+        FeedbackWeights::relative({200, 100, 0, 100}, {700, 100}, {400, 100, 1, 0}, {4900, 100});
+    EXPECT_DOUBLE_EQ(w.pixel[2], 1.0 / (10.0 * 10.0));
+    EXPECT_DOUBLE_EQ(w.sensor[0], 1.5 / (700.0 * 700.0));
+    EXPECT_DOUBLE_EQ(w.sensor[1], 1.5 / (100.0 * 100.0));
+    // Sensors not reached yet have no variance to balance: each counts as the image's pixels
+    // per sensor.
+    const FeedbackWeights unreached =
+        FeedbackWeights::relative({200, 100, 0, 100}, {700, 100}, {400, 100, 1, 0}, {0, 0});
+    EXPECT_DOUBLE_EQ(unreached.sensor[1], 2.0 / (100.0 * 100.0));
+}
+
 // Four copies of a split path, a quarter of its flux each, landing on four pixels and a sensor:
 // the film gets their values, while the feedback counts each copy's samples at twice (√4) their
 // value, so that the copies' Σ w y² is on average what the unsplit path would have fed back.
