@@ -23,7 +23,7 @@ std::vector<double> inverse_squares(const std::vector<double>& values) {
     return w;
 }
 
-// Σ w Var: what the group's feedback weighs, on average per ray.
+// Σ w Var over a group; 0 without variances (not given, or not one per receiver).
 double weighted_variance(const std::vector<double>& w, const std::vector<double>& variance) {
     if (variance.size() != w.size()) return 0.0;
     return std::inner_product(w.begin(), w.end(), variance.begin(), 0.0);

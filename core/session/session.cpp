@@ -315,8 +315,8 @@ bool Session::run_pass(const std::function<bool()>& stop) {
         std::vector<double> luminance_variance(luminance.size()),
             illuminance_variance(illuminance.size());
         const auto per_ray = [&](double sum, double sum_sq) {
-            const double mean = sum / double(rays_);
-            return std::max(0.0, sum_sq / double(rays_) - mean * mean);
+            const double error = estimate(sum, sum_sq, double(rays_)).error;
+            return error * error * double(rays_);
         };
         for (std::size_t p = 0; p < luminance.size(); ++p) {
             luminance[p] = pixel_mean(p).luminance();

@@ -134,7 +134,7 @@ TEST(FeedbackWeights, StartAtZeroSoNothingIsLearnedBeforeAnEstimate) {
     EXPECT_EQ(dark.sensor, std::vector<double>(1, 0.0));
 }
 
-TEST(FeedbackWeights, InverseSquaresFlooredAtATenthOfTheMeanSensorsCountAsTheImage) {
+TEST(FeedbackWeights, InverseSquaresFlooredAtATenthOfTheMeanEachSensorAsNOverMPixels) {
     // Mean luminance 100, floor 10; mean illuminance 400, floor 40; 4 pixels, 2 sensors.
     const FeedbackWeights w = FeedbackWeights::relative({200, 100, 0, 100}, {700, 100});
     EXPECT_TRUE(w.ready);
@@ -152,6 +152,7 @@ TEST(FeedbackWeights, SensorsTogetherWeighAsMuchVarianceAsTheImage) {
     // 4900/700² + 100/100² = 0.02: the sensors' weights are scaled by 1.5.
     const FeedbackWeights w =
         FeedbackWeights::relative({200, 100, 0, 100}, {700, 100}, {400, 100, 1, 0}, {4900, 100});
+    EXPECT_DOUBLE_EQ(w.pixel[0], 1.0 / (200.0 * 200.0));  // the image's weights stay
     EXPECT_DOUBLE_EQ(w.pixel[2], 1.0 / (10.0 * 10.0));
     EXPECT_DOUBLE_EQ(w.sensor[0], 1.5 / (700.0 * 700.0));
     EXPECT_DOUBLE_EQ(w.sensor[1], 1.5 / (100.0 * 100.0));
@@ -160,6 +161,10 @@ TEST(FeedbackWeights, SensorsTogetherWeighAsMuchVarianceAsTheImage) {
     const FeedbackWeights unreached =
         FeedbackWeights::relative({200, 100, 0, 100}, {700, 100}, {400, 100, 1, 0}, {0, 0});
     EXPECT_DOUBLE_EQ(unreached.sensor[1], 2.0 / (100.0 * 100.0));
+    // Nor does an image no forward ray has reached yet.
+    const FeedbackWeights dark_image =
+        FeedbackWeights::relative({200, 100, 0, 100}, {700, 100}, {0, 0, 0, 0}, {4900, 100});
+    EXPECT_DOUBLE_EQ(dark_image.sensor[1], 2.0 / (100.0 * 100.0));
 }
 
 // Four copies of a split path, a quarter of its flux each, landing on four pixels and a sensor:
