@@ -26,6 +26,10 @@ struct FeedbackWeights {
                                     const std::vector<double>& illuminance,
                                     const std::vector<double>& luminance_variance = {},
                                     const std::vector<double>& illuminance_variance = {});
+    // The same, in place: a large film's fresh pages cost more than the pass over it.
+    void set_relative(const std::vector<double>& luminance, const std::vector<double>& illuminance,
+                      const std::vector<double>& luminance_variance,
+                      const std::vector<double>& illuminance_variance);
 };
 
 }  // namespace fenestra

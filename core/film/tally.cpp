@@ -36,9 +36,13 @@ void Tally::drain(Tally& o) {
 
 Estimate estimate(double sum, double sum_sq, double n) {
     if (n <= 0) return {};
-    double mean = sum / n;
-    double var = std::max(0.0, sum_sq / n - mean * mean);
-    return {mean, std::sqrt(var / n)};
+    return {sum / n, std::sqrt(variance_per_sample(sum, sum_sq, n) / n)};
+}
+
+double variance_per_sample(double sum, double sum_sq, double n) {
+    if (n <= 0) return 0.0;
+    const double mean = sum / n;
+    return std::max(0.0, sum_sq / n - mean * mean);
 }
 
 void RayScratch::add_sensor(int sensor, double lux) {

@@ -49,6 +49,8 @@ struct Estimate {
     double mean = 0, error = 0;
 };
 Estimate estimate(double sum, double sum_sq, double n);
+// The variance of one of those n samples (the error of the mean is sqrt(this / n)).
+double variance_per_sample(double sum, double sum_sq, double n);
 
 // What one forward ray adds. A ray may reach a pixel or sensor more than once; its samples
 // must be summed before squaring, so contributions wait here until the ray ends.

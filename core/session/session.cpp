@@ -119,7 +119,7 @@ void Session::reset_results() {
     direct_stage_ = forward_ = direct_ = Tally(pixels, sensors_n);
     direct_rows_.assign(height(), {});
     feedback_weights_ = FeedbackWeights(pixels, sensors_n);
-    rays_ = 0;
+    rays_ = weights_rays_ = 0;
     direct_samples_ = passes_ = 0;
     seconds_ = 0;
     useful_per_pass_.clear();
@@ -309,26 +309,7 @@ bool Session::run_pass(const std::function<bool()>& stop) {
     rays_ += n;
     ++passes_;
     useful_per_pass_.push_back(n ? static_cast<double>(useful) / n : 0.0);
-    if (strategy_->learns() || guide_ || importance_) {  // a pass over the film, where used
-        std::vector<double> luminance(receivers_.pixel_count()), illuminance(sensor_count());
-        // What the forward rays can change: the variance of one ray's sample.
-        std::vector<double> luminance_variance(luminance.size()),
-            illuminance_variance(illuminance.size());
-        const auto per_ray = [&](double sum, double sum_sq) {
-            const double error = estimate(sum, sum_sq, double(rays_)).error;
-            return error * error * double(rays_);
-        };
-        for (std::size_t p = 0; p < luminance.size(); ++p) {
-            luminance[p] = pixel_mean(p).luminance();
-            luminance_variance[p] = per_ray(forward_.pixel(p).luminance(), forward_.pixel_sq[p]);
-        }
-        for (std::size_t s = 0; s < illuminance.size(); ++s) {
-            illuminance[s] = sensor_estimate(s).mean;
-            illuminance_variance[s] = per_ray(forward_.sensor_sum[s], forward_.sensor_sq[s]);
-        }
-        feedback_weights_ = FeedbackWeights::relative(luminance, illuminance, luminance_variance,
-                                                      illuminance_variance);
-    }
+    if ((strategy_->learns() || guide_ || importance_) && weights_due()) make_feedback_weights();
     for (auto& chunk : chunk_feedback_) {  // in chunk order: the same sums whatever the scheduling
         EmittedRay ray;
         for (const RayFeedback& f : chunk) {
@@ -355,6 +336,45 @@ bool Session::run_pass(const std::function<bool()>& stop) {
         for (auto& f : chunk_importance_) f.clear();
     }
     return true;
+}
+
+void Session::make_feedback_weights() {
+    weights_rays_ = rays_;
+    WeightInputs& in = weight_inputs_;
+    in.luminance.resize(receivers_.pixel_count());
+    in.illuminance.resize(sensor_count());
+    // What the forward rays can change: the variance of one ray's sample.
+    in.luminance_variance.resize(in.luminance.size());
+    in.illuminance_variance.resize(in.illuminance.size());
+    const double rays = static_cast<double>(rays_);
+    // On all threads: serial, this pass over the film held the others idle.
+    arena_.execute([&] {
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, in.luminance.size(), 8192),
+                          [&](const tbb::blocked_range<std::size_t>& range) {
+                              for (std::size_t p = range.begin(); p != range.end(); ++p) {
+                                  in.luminance[p] = pixel_mean(p).luminance();
+                                  in.luminance_variance[p] = variance_per_sample(
+                                      forward_.pixel(p).luminance(), forward_.pixel_sq[p], rays);
+                              }
+                          });
+    });
+    for (std::size_t s = 0; s < in.illuminance.size(); ++s) {
+        in.illuminance[s] = sensor_estimate(s).mean;
+        in.illuminance_variance[s] =
+            variance_per_sample(forward_.sensor_sum[s], forward_.sensor_sq[s], rays);
+    }
+    feedback_weights_.set_relative(in.luminance, in.illuminance, in.luminance_variance,
+                                   in.illuminance_variance);
+}
+
+bool Session::weights_due() const {
+    // Making them is a pass over the film, ~13 ns a pixel against ~160 ns an emitted ray (one
+    // thread, daylit room): made again once the rays since cover the receivers twice, which
+    // keeps it to a few percent of their time, or have grown by an eighth (a large film, whose
+    // estimates still move); not after passes that emitted nothing (a scene without light).
+    const uint64_t since = rays_ - weights_rays_;
+    const uint64_t receivers = receivers_.pixel_count() + sensor_count();
+    return since > 0 && (since >= 2 * receivers || 8 * since >= weights_rays_);
 }
 
 void Session::update_split_flux() {

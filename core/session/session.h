@@ -31,9 +31,9 @@ struct SessionOptions {
     uint64_t seed = 0;
     int threads = 0;  // 0: all cores
     uint64_t rays_per_pass = 1 << 16;
-    int sky_samples = 1024;        // sky directions per sensor per direct pass
-    int direct_passes = 64;        // passes that also gather direct light, then it is done
-    bool guiding = false;          // learn where diffuse bounces should go (BounceGuide)
+    int sky_samples = 1024;  // sky directions per sensor per direct pass
+    int direct_passes = 64;  // passes that also gather direct light, then it is done
+    bool guiding = false;    // learn where diffuse bounces should go (BounceGuide)
     // Learn which paths to end and which to split (PathImportance); not under a guide.
     bool learned_roulette = true;
 };
@@ -86,6 +86,10 @@ class Session {
     bool run_pass(const std::function<bool()>& stop);
     // Empty sums and chunks sized for the current receivers.
     void reset_results();
+    // Whether the feedback weights are to be made again from the estimates after this pass.
+    bool weights_due() const;
+    // The feedback weights from the current estimates; the caller holds results_mutex_.
+    void make_feedback_weights();
     // The flux above which paths split (LightTracer::set_split_flux), from the last pass.
     void update_split_flux();
     // The current estimates; the caller holds results_mutex_.
@@ -121,7 +125,13 @@ class Session {
     std::vector<std::vector<RayFeedback>> chunk_feedback_;
     std::vector<std::vector<double>> chunk_useful_flux_;  // emitted flux of the rays that reached
                                                           // a receiver, for the split flux
-    FeedbackWeights feedback_weights_;                    // from the estimates after the last pass
+    FeedbackWeights feedback_weights_;
+    uint64_t weights_rays_ = 0;  // rays_ when feedback_weights_ were last made
+    // What they are made from, kept between passes: a large film's fresh pages cost more
+    // than the pass over it.
+    struct WeightInputs {
+        std::vector<double> luminance, illuminance, luminance_variance, illuminance_variance;
+    } weight_inputs_;
     Tally direct_stage_;
     std::vector<std::vector<uint32_t>> direct_rows_;  // per image row: its pixels in the stage
 
