@@ -3,6 +3,7 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
 #include <limits>
 #include <stdexcept>
 
@@ -14,6 +15,14 @@ namespace {
 // Glass panes a shadow ray may cross before it is treated as blocked.
 constexpr int kMaxGlassCrossings = 32;
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+// For packets of rays that leave one point.
+RTCIntersectContext coherent_context() {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    return ctx;
+}
 
 // Lane k of a packet: a ray from o along d with no far limit.
 void set_lane(RTCRay16& ray, int k, Vec3 o, Vec3 d, float tnear) {
@@ -153,9 +162,12 @@ Hit Scene::closest_hit(RTCScene scene, Vec3 o, Vec3 d, double tnear, double tfar
     return hit_at(o, d, rh.ray.tfar, triangle_of(rh.hit.geomID, rh.hit.primID));
 }
 
+double Scene::shadow_far(double distance) const {
+    return distance == kInfinity ? distance : distance - epsilon_;
+}
+
 double Scene::transmittance(Vec3 o, Vec3 d, double distance) const {
-    const double tfar =
-        distance == std::numeric_limits<double>::infinity() ? distance : distance - epsilon_;
+    const double tfar = shadow_far(distance);
     // One occlusion query that looks past the glass, then, for a segment nothing opaque
     // blocks, the panes alone on the small glass_scene_. (The panes first was slower: on
     // `house` most sensor rays are blocked.) The glass walk's rays are not logged: the
@@ -167,9 +179,38 @@ double Scene::transmittance(Vec3 o, Vec3 d, double distance) const {
     ray.mask = kOpaqueMask;
     rtcOccluded1(rtc_scene_.get(), &ctx, &ray);
     if (ray.tfar < 0) return 0.0;
+    return through_panes(o, d, tfar);
+}
+
+double Scene::through_panes(Vec3 o, Vec3 d, double tfar) const {
     if (!glass_scene_ || !glass_bounds_.meets(o, d, 0.0, tfar)) return 1.0;
     const ThroughGlass panes = walk_through_glass(glass_scene_.get(), o, d, tfar);
     return panes.hit.found ? 0.0 : panes.carried;
+}
+
+void Scene::transmittance(Vec3 o, const Vec3* dirs, const double* distances, int n,
+                          double* out) const {
+    if (n == 0) return;
+    if (n == 1) {  // no packet to gain from
+        out[0] = transmittance(o, dirs[0], distances[0]);
+        return;
+    }
+    // As for one ray: the occlusion queries past the glass together, then the panes lane by lane.
+    RTCIntersectContext ctx = coherent_context();
+    alignas(64) int valid[kPacket];
+    alignas(64) RTCRay16 ray;
+    double tfar[kPacket];
+    for (int k = 0; k < kPacket; ++k) {
+        valid[k] = k < n ? -1 : 0;
+        if (k >= n) continue;
+        tfar[k] = shadow_far(distances[k]);
+        if (ray_log_) record(o, dirs[k], 0.0, tfar[k], true);
+        set_lane(ray, k, o, dirs[k], 0.0f);
+        ray.tfar[k] = static_cast<float>(tfar[k]);
+        ray.mask[k] = kOpaqueMask;
+    }
+    rtcOccluded16(valid, rtc_scene_.get(), &ctx, &ray);
+    for (int k = 0; k < n; ++k) out[k] = ray.tfar[k] < 0 ? 0.0 : through_panes(o, dirs[k], tfar[k]);
 }
 
 bool Scene::crosses_pane(Vec3 d, ThroughGlass& walk) const {
@@ -199,9 +240,7 @@ Scene::ThroughGlass Scene::walk_through_glass(RTCScene scene, Vec3 o, Vec3 d, do
 
 void Scene::trace_through_glass(Vec3 o, const Vec3* dirs, int n, ThroughGlass* walks) const {
     if (n == 0) return;
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
-    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    RTCIntersectContext ctx = coherent_context();
     alignas(64) int valid[kPacket];
     alignas(64) RTCRayHit16 rh;
     Vec3 origins[kPacket];
@@ -249,19 +288,9 @@ void Scene::transmittance_to_sky(Vec3 o, const Vec3* dirs, int n, double* out) c
         for (int k = 0; k < n; ++k) out[k] = walks[k].hit.found ? 0.0 : walks[k].carried;
         return;
     }
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
-    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-    alignas(64) int valid[kPacket];
-    alignas(64) RTCRay16 ray;
-    for (int k = 0; k < kPacket; ++k) {
-        valid[k] = k < n ? -1 : 0;
-        if (k >= n) continue;
-        if (ray_log_) record(o, dirs[k], 0.0, kInfinity, true);
-        set_lane(ray, k, o, dirs[k], 0.0f);
-    }
-    rtcOccluded16(valid, rtc_scene_.get(), &ctx, &ray);
-    for (int k = 0; k < n; ++k) out[k] = ray.tfar[k] < 0 ? 0.0 : 1.0;
+    double unlimited[kPacket];
+    std::fill(unlimited, unlimited + n, kInfinity);
+    transmittance(o, dirs, unlimited, n, out);
 }
 
 void Scene::intersect(const Vec3* origins, const Vec3* dirs, int n, Hit* hits) const {

@@ -51,6 +51,10 @@ class Scene {
     void trace_through_glass(Vec3 origin, const Vec3* directions, int n, ThroughGlass* walks) const;
     // transmittance(origin, directions[k], infinity) for n <= kPacket directions.
     void transmittance_to_sky(Vec3 origin, const Vec3* directions, int n, double* out) const;
+    // transmittance(origin, directions[k], distances[k]) for n <= kPacket directions: a
+    // vertex's shadow rays to the sensors.
+    void transmittance(Vec3 origin, const Vec3* directions, const double* distances, int n,
+                       double* out) const;
     // intersect(origins[k], directions[k], 0, infinity) for n <= kPacket rays: the first
     // segments of a batch of forward rays, whose origins differ (one ray alone is traced
     // alone).
@@ -93,6 +97,10 @@ class Scene {
     Hit closest_hit(RTCScene scene, Vec3 o, Vec3 d, double tnear, double tfar) const;
     // trace_through_glass on `scene`: on glass_scene_, the panes alone along a segment.
     ThroughGlass walk_through_glass(RTCScene scene, Vec3 o, Vec3 d, double tfar) const;
+    // A shadow ray's far limit: short of the receiver by epsilon (the sky: unlimited).
+    double shadow_far(double distance) const;
+    // transmittance's second step, for a segment nothing opaque blocks: the panes on it.
+    double through_panes(Vec3 o, Vec3 d, double tfar) const;
     // Crosses the pane `walk` has just hit; false when the hit ends the walk instead.
     bool crosses_pane(Vec3 d, ThroughGlass& walk) const;
 

@@ -72,6 +72,22 @@ bool LightTracer::connect_to_sensors(Vec3 x, Vec3 side, Rgb factor, RayScratch& 
     const Sensors& sensors = receivers_.sensors;
     bool reached = false;
     const double y = factor.luminance();
+    // The shadow rays leave x together, as packets.
+    int targets[Scene::kPacket];
+    Vec3 directions[Scene::kPacket];
+    double distances[Scene::kPacket], dist2[Scene::kPacket], proj_x[Scene::kPacket],
+        proj_s[Scene::kPacket], carried[Scene::kPacket];
+    int m = 0;
+    auto flush = [&] {
+        scene_.transmittance(x, directions, distances, m, carried);
+        for (int k = 0; k < m; ++k) {
+            const double t = carried[k];
+            if (!(t > 0)) continue;
+            out.add_sensor(targets[k], y * t * proj_x[k] * proj_s[k] / (dist2[k] * dist2[k]));
+            reached = true;
+        }
+        m = 0;
+    };
     for (const SensorGroup& g : sensor_groups_) {
         // The prefix bound is loose by epsilon; the exact facing test below decides.
         const double limit = dot(g.normal, x) + scene_.epsilon();
@@ -79,18 +95,19 @@ bool LightTracer::connect_to_sensors(Vec3 x, Vec3 side, Rgb factor, RayScratch& 
             const int s = g.sensors[k];
             Vec3 to_s = sensors.points[s] - x;
             // Facing tests first, unnormalised: many sensors fail them.
-            double proj_x = dot(side, to_s), proj_s = -dot(sensors.normals[s], to_s);
-            if (proj_x <= 0 || proj_s <= 0) continue;
-            double dist2 = dot(to_s, to_s);
-            double dist = std::sqrt(dist2);
+            proj_x[m] = dot(side, to_s);
+            proj_s[m] = -dot(sensors.normals[s], to_s);
+            if (proj_x[m] <= 0 || proj_s[m] <= 0) continue;
+            dist2[m] = dot(to_s, to_s);
+            const double dist = std::sqrt(dist2[m]);
             out.count_traced();
-            double t = scene_.transmittance(x, to_s / dist, dist);
-            if (t > 0) {
-                out.add_sensor(s, y * t * proj_x * proj_s / (dist2 * dist2));
-                reached = true;
-            }
+            targets[m] = s;
+            directions[m] = to_s / dist;
+            distances[m] = dist;
+            if (++m == Scene::kPacket) flush();
         }
     }
+    flush();
     return reached;
 }
 

@@ -92,6 +92,40 @@ TEST(ScenePacket, ShadowRaysMatchTheWalkThroughEverySurface) {
     }
 }
 
+TEST(ScenePacket, ShadowRaysFromOnePointMatchOneRayAtATime) {
+    for (bool with_glass : {true, false}) {
+        Scene scene(panes(with_glass));
+        const Vec3 o{0.1, 0.2, 1.0};
+        Rng rng(12, 5);
+        int clear = 0, through_glass = 0, blocked = 0;
+        for (int n : {Scene::kPacket, 5, 2, 1}) {
+            for (uint64_t seed = 0; seed < 200; ++seed) {
+                const std::vector<Vec3> dirs = directions(n, seed);
+                // Segments ending before, between and past the surfaces, shorter than epsilon
+                // (blocked, as for one ray), and the open sky.
+                double distances[Scene::kPacket], t[Scene::kPacket];
+                for (int k = 0; k < n; ++k) {
+                    const double u = rng.uniform();
+                    distances[k] = u < 0.2 ? kInf : (u < 0.25 ? 0.5 * scene.epsilon() : 4 * u);
+                }
+                scene.transmittance(o, dirs.data(), distances, n, t);
+                for (int k = 0; k < n; ++k) {
+                    const double one = scene.transmittance(o, dirs[k], distances[k]);
+                    EXPECT_NEAR(t[k], one, 1e-12) << "lane " << k << " of " << n;
+                    clear += one == 1;
+                    through_glass += one > 0 && one < 1;
+                    blocked += one == 0;
+                }
+            }
+        }
+        EXPECT_GT(clear, 500);
+        EXPECT_GT(blocked, 500);
+        if (with_glass) {
+            EXPECT_GT(through_glass, 200);
+        }
+    }
+}
+
 TEST(ScenePacket, TransmittanceToSkyMatchesOneRayAtATime) {
     for (bool with_glass : {true, false}) {
         Scene scene(panes(with_glass));
