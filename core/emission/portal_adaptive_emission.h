@@ -27,14 +27,16 @@ class PortalAdaptiveEmission : public EmissionStrategy {
   public:
     static constexpr double kDefaultDefensive = 0.2;  // share of the rest emitted by `portal`
     // The share of rays emitted by `adaptive` is chosen from the rays (MixtureShare), between
-    // half and nine tenths, because the best share differs by scene. On the tagged house half
+    // a tenth and nine tenths, because the best share differs by scene. On the tagged house half
     // or more of the region's error was light reflected in through a window after one bounce
     // outside, which only `adaptive` emits (20 s, 4 seeds: RMS 245 with a quarter, 126 with
-    // half, 106 with three quarters); it chooses nine tenths there. Not below half: the rays'
-    // estimate cannot see the rare heavy rays it has not met. Free down to a tenth (when each
-    // part still learned from its own rays only), the black-exterior inner room stayed at a
-    // tenth, and an inner sensor's error grew from 3% to 8%.
-    static constexpr double kLeastAdaptiveShare = 0.5, kMostAdaptiveShare = 0.9;
+    // half, 106 with three quarters); it chooses 0.8-0.9 there. On the inner room, whose light
+    // all comes through the marked openings, it chooses a tenth (20 s, 12 seeds: RMS 0.48
+    // against 0.57 with half the least). A tenth is kept so that light through unmarked
+    // openings always has some rays of its own. (Half was the least while each part learned
+    // from its own rays only: a small share then kept itself small, and an inner sensor of the
+    // black-exterior inner room went from 3% to 8% error.)
+    static constexpr double kLeastAdaptiveShare = 0.1, kMostAdaptiveShare = 0.9;
     // What drawing and weighing one ray costs, in rays traced (the cost MixtureShare weighs):
     // a ray took 1.0 µs plus 0.086 µs per ray it traced on the inner room, 1.4 µs plus 0.17 µs
     // on the tagged house (one thread, shares of a tenth and nine tenths).
