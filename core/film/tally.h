@@ -1,6 +1,7 @@
 #pragma once
 // Per-pixel and per-sensor sums of independent samples and of their squares: the film's
 // estimate and its estimated error come from these.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <utility>
@@ -51,6 +52,12 @@ struct Estimate {
 Estimate estimate(double sum, double sum_sq, double n);
 // The variance of one of those n samples (the error of the mean is sqrt(this / n)).
 double variance_per_sample(double sum, double sum_sq, double n);
+// The variance of the mean of n samples, from 1 / n (0 for none): no division, for a loop
+// over a whole film.
+inline double variance_of_mean(double sum, double sum_sq, double inv_n) {
+    const double mean = sum * inv_n;
+    return std::max(0.0, sum_sq * inv_n - mean * mean) * inv_n;
+}
 
 // What one forward ray adds. A ray may reach a pixel or sensor more than once; its samples
 // must be summed before squaring, so contributions wait here until the ray ends.

@@ -422,13 +422,15 @@ Estimate Session::sensor_estimate(std::size_t s) const {
 std::vector<float> Session::luminance_error() const {
     std::lock_guard<std::mutex> lock(results_mutex_);
     std::vector<float> err(receivers_.pixel_count());
-    for (std::size_t p = 0; p < err.size(); ++p) {
-        double a =
-            estimate(forward_.pixel(p).luminance(), forward_.pixel_sq[p], double(rays_)).error;
-        double b =
-            estimate(direct_.pixel(p).luminance(), direct_.pixel_sq[p], direct_samples_).error;
-        err[p] = static_cast<float>(std::sqrt(a * a + b * b));
-    }
+    // One root per pixel and no division: viewers and the command line ask for this after
+    // every pass, and with three roots and six divisions it cost a fifth of a pass's time on
+    // the daylit room.
+    const double inv_forward = rays_ ? 1.0 / static_cast<double>(rays_) : 0.0,
+                 inv_direct = direct_samples_ ? 1.0 / direct_samples_ : 0.0;
+    for (std::size_t p = 0; p < err.size(); ++p)
+        err[p] = static_cast<float>(std::sqrt(
+            variance_of_mean(forward_.pixel(p).luminance(), forward_.pixel_sq[p], inv_forward) +
+            variance_of_mean(direct_.pixel(p).luminance(), direct_.pixel_sq[p], inv_direct)));
     return err;
 }
 

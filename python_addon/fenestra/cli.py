@@ -63,11 +63,13 @@ def render(args: argparse.Namespace) -> int:
         remaining = None if args.seconds is None else args.seconds - (time.monotonic() - start)
         if remaining is not None and remaining <= 0:
             break
-        if not session.run(passes=1, seconds=remaining) or session.stats()["passes"] == done:
+        if not session.run(passes=1, seconds=remaining):
             break
-        done = session.stats()["passes"]
-        mean, err = _region_stats(session, scene.region)
         st = session.stats()
+        if st["passes"] == done:
+            break
+        done = st["passes"]
+        mean, err = _region_stats(session, scene.region)
         log.append((done, st["seconds"], st["rays_emitted"], mean, err, st["useful_fraction"]))
 
     stem = pathlib.Path(args.scene).name.split(".")[0]
