@@ -30,12 +30,13 @@ class PortalAdaptiveEmission : public EmissionStrategy {
     // a tenth and nine tenths, because the best share differs by scene. On the tagged house half
     // or more of the region's error was light reflected in through a window after one bounce
     // outside, which only `adaptive` emits (20 s, 4 seeds: RMS 245 with a quarter, 126 with
-    // half, 106 with three quarters); it chooses 0.8-0.9 there. On the inner room, whose light
-    // all comes through the marked openings, it chooses a tenth (20 s, 12 seeds: RMS 0.48
-    // against 0.57 with half the least). A tenth is kept so that light through unmarked
-    // openings always has some rays of its own. (Half was the least while each part learned
-    // from its own rays only: a small share then kept itself small, and an inner sensor of the
-    // black-exterior inner room went from 3% to 8% error.)
+    // half, 106 with three quarters); it moves to 0.8-0.9 there after the first pass (which,
+    // like every start, is at the least). On the inner room it chooses a tenth (20 s, 12
+    // seeds: RMS 0.48 against 0.57 with half the least). The estimate cannot weigh rare heavy
+    // rays it has not met, such as light through unmarked openings: the least share, a tenth,
+    // keeps `adaptive` drawing some of those. (Half was the least until session 24: a tenth
+    // once kept itself small while each part learned from its own rays only, and four seeds
+    // could not tell it from half after that was mended.)
     static constexpr double kLeastAdaptiveShare = 0.1, kMostAdaptiveShare = 0.9;
     // What drawing and weighing one ray costs, in rays traced (the cost MixtureShare weighs):
     // a ray took 1.0 µs plus 0.086 µs per ray it traced on the inner room, 1.4 µs plus 0.17 µs

@@ -106,7 +106,8 @@ TEST(ScenePacket, ShadowRaysFromOnePointMatchOneRayAtATime) {
                 double distances[Scene::kPacket], t[Scene::kPacket];
                 for (int k = 0; k < n; ++k) {
                     const double u = rng.uniform();
-                    distances[k] = u < 0.2 ? kInf : (u < 0.25 ? 0.5 * scene.epsilon() : 4 * u);
+                    distances[k] =
+                        u < 0.2 ? kInf : (u < 0.25 ? 0.5 * scene.epsilon() : 4 * rng.uniform());
                 }
                 scene.transmittance(o, dirs.data(), distances, n, t);
                 for (int k = 0; k < n; ++k) {
