@@ -250,5 +250,61 @@ TEST(ScenePacket, TracerGivenItsFirstHitsReadsWhatItWouldAlone) {
         EXPECT_NEAR(given.sensor_sum[s], alone.sensor_sum[s], 1e-5 * alone.sensor_sum[s]) << s;
 }
 
+// A vertex facing more sensors than a packet holds: its shadow rays go out in several
+// packets, and each sensor reads what one ray at a time gives it (clear, through glass or
+// blocked), the sensors it does not face nothing.
+TEST(ScenePacket, TracerConnectsToMoreSensorsThanAPacketHolds) {
+    Scene scene(panes(true));
+    std::vector<Vec3> points, normals;
+    Rng place(5, 6);
+    for (int k = 0; k < 3 * Scene::kPacket + 7; ++k) {
+        points.push_back(
+            {6 * place.uniform() - 3, 6 * place.uniform() - 3, 0.1 + 2.8 * place.uniform()});
+        // Most face down toward the floor, some sideways (another group), a few away.
+        normals.push_back(k % 5 == 0 ? Vec3{1, 0, 0}
+                                     : (k % 7 == 0 ? Vec3{0, 0, 1} : Vec3{0, 0, -1}));
+    }
+    // Two seen from the patch below through glass: the stacked panes, the skylight.
+    for (const Vec3 p : {Vec3{0, 3, 1.2}, Vec3{0, 0, 2.9}}) {
+        points.push_back(p);
+        normals.push_back({0, 0, -1});
+    }
+    Receivers receivers;
+    receivers.sensors = Sensors(points, normals);
+    const LightTracer tracer(scene, receivers);
+    // An emitting patch of the floor, out from under the skylight: its ray leaves for the
+    // open sky, so the sensors read its direct light alone.
+    EmittedRay ray;
+    ray.source = Source::Surface;
+    ray.triangle = 0;                                 // the floor's first triangle
+    ray.origin = {-3.5, -3.5, 10 * scene.epsilon()};  // lifted off the floor, as emitted
+    ray.direction = {0, 0, 1};
+    ray.flux = Rgb(2.0);
+    RayScratch scratch(points.size(), false);
+    Tally tally(0, points.size());
+    Rng rng(3, 1);
+    tracer.trace(ray, rng, scratch);
+    scratch.fold_into(tally, FeedbackWeights(0, points.size()));
+    const Vec3 side{0, 0, 1};
+    const double y = (ray.flux / std::acos(-1.0)).luminance();
+    int lit = 0, through_glass = 0, unlit = 0;
+    for (std::size_t s = 0; s < points.size(); ++s) {
+        const Vec3 to_s = points[s] - ray.origin;
+        const double proj_x = dot(side, to_s), proj_s = -dot(normals[s], to_s);
+        double expected = 0;
+        if (proj_x > 0 && proj_s > 0) {
+            const double dist2 = dot(to_s, to_s), dist = std::sqrt(dist2);
+            const double t = scene.transmittance(ray.origin, to_s / dist, dist);
+            expected = y * t * proj_x * proj_s / (dist2 * dist2);
+            through_glass += t > 0 && t < 1;
+        }
+        EXPECT_NEAR(tally.sensor_sum[s], expected, 1e-12 * expected) << "sensor " << s;
+        (expected > 0 ? lit : unlit) += 1;
+    }
+    EXPECT_GT(lit, Scene::kPacket);  // more than one packet's worth
+    EXPECT_GT(unlit, 3);             // facing away or blocked
+    EXPECT_GE(through_glass, 2);
+}
+
 }  // namespace
 }  // namespace fenestra
