@@ -46,7 +46,8 @@ every window.
 
 Camera (160 x 120): in the upper SW bedroom at (4.6, 0.6, 4.7), 1.7 m above its floor, looking
 north-west: the west wall with its window on the left (sky above the horizon; below it the
-view passes beyond the ground's edge, so it is black), the corner, the west window's sun patch
+view passes beyond the ground's edge, ~15° down, so it is black: the region reads ~14% less
+than with ground out to 300 m, docs/PERFORMANCE.md session 25), the corner, the west window's sun patch
 on the floor, and the north wall on the right with the open doorway into the study (its west
 wall, a sliver of its window and its sun patch). `scene.region` = (128, 28, 152, 52) is the
 bedroom's north wall right of the doorway, x 3.0..3.8, z 4.4..5.2 (1.4..2.2 m above the floor):
