@@ -82,7 +82,7 @@ void RayScratch::record_bounces(const FeedbackWeights& weights,
                                 std::vector<BounceGuide::Record>& out) {
     sum_later_moments(weights);
     for (const Bounce& b : bounces_) {
-        const double v = later_[b.vertex] * b.pdf_per_flux * b.pdf_per_flux;
+        const double v = b.child < 0 ? 0.0 : subtree_[b.child] * b.pdf_per_flux * b.pdf_per_flux;
         if (std::isfinite(v)) out.push_back({b.slot, static_cast<float>(std::min(v, 1e38))});
     }
 }

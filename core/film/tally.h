@@ -73,10 +73,13 @@ class alignas(64) RayScratch {
     static constexpr uint32_t kNoSlot = 0xFFFFFFFF;
     // Each diffuse vertex opens with this, so that guided bounces and path importance learn
     // what came after them: the vertex the path left before it (-1: the source), and for path
-    // importance its slot and the flux luminance leaving it. Returns the vertex's number.
-    int begin_vertex(int parent, uint32_t importance_slot = kNoSlot, double flux = 0) {
+    // importance its slot and the flux luminance leaving it, and the guided bounce that led
+    // here (-1: none). Returns the vertex's number.
+    int begin_vertex(int parent, uint32_t importance_slot = kNoSlot, double flux = 0,
+                     int arrived_by = -1) {
         vertex_ = static_cast<int>(vertices_.size());
         vertices_.push_back({parent, importance_slot, static_cast<float>(flux), 0});
+        if (arrived_by >= 0) bounces_[arrived_by].child = vertex_;
         return vertex_;
     }
     // Every segment or shadow ray the ray's path traces counts one: what the ray cost.
@@ -103,15 +106,17 @@ class alignas(64) RayScratch {
     void add_sensor(int sensor, double lux);
     // The pixel that sees the ray's first diffuse vertex (it also got that vertex's add_pixel).
     void set_entry(int pixel) { entry_ = pixel; }
-    // A bounce drawn by BounceGuide at the current vertex: its slot, the luminance of the flux
-    // leaving the vertex before the direction's weight, and the density it was drawn with.
-    void add_guided_bounce(uint32_t slot, double flux, double pdf) {
-        bounces_.push_back({slot, vertex_, pdf / flux});
+    // A bounce drawn by BounceGuide: its slot, the luminance of the flux leaving the vertex
+    // before the direction's weight, and the density it was drawn with. Returns its number for
+    // the begin_vertex where it lands: a split path's copies each learn from their own bounce.
+    int add_guided_bounce(uint32_t slot, double flux, double pdf) {
+        bounces_.push_back({slot, -1, pdf / flux});
+        return static_cast<int>(bounces_.size()) - 1;
     }
     // Folds the ray into `tally` and clears; returns Σ w_P y_P² over the receivers it reached
     // (with split copies' samples scaled as set_copies says).
-    // With `guide_records`, appends each guided bounce's feedback: Σ w y² of what the later
-    // vertices added (per vertex, cross terms left out) times (pdf / flux)².
+    // With `guide_records`, appends each guided bounce's feedback: Σ w y² of what the vertex it
+    // reached and those after it added (per vertex, cross terms left out) times (pdf / flux)².
     // With `importance`, appends each diffuse vertex's record and adds the ray's own Σ w y²
     // and rays traced to the pass's sums.
     double fold_into(Tally& tally, const FeedbackWeights& weights,
@@ -138,7 +143,7 @@ class alignas(64) RayScratch {
     };
     struct Bounce {
         uint32_t slot;
-        int vertex;
+        int child;  // the diffuse vertex it reached, -1: none (yet)
         double pdf_per_flux;
     };
     std::vector<PixelSample> pixels_;

@@ -73,10 +73,7 @@ Session::Session(const SceneDesc& scene, std::optional<Camera> camera,
       guide_(options_.guiding ? std::optional<BounceGuide>(std::in_place, scene_.lo(), scene_.hi(),
                                                            BounceGuide::Settings{})
                               : std::nullopt),
-      // Not under a guide, whose feedback follows a single chain of vertices: with the learned
-      // roulette but no splitting, the guided strategies' error rose about 3x on the inner
-      // room and 1.4x on the house (session 19's benchmark against session 17's).
-      importance_(options_.learned_roulette && !options_.guiding
+      importance_(options_.learned_roulette
                       ? std::optional<PathImportance>(std::in_place, scene_.lo(), scene_.hi(),
                                                       PathImportance::Settings{})
                       : std::nullopt),

@@ -34,7 +34,7 @@ struct SessionOptions {
     int sky_samples = 1024;  // sky directions per sensor per direct pass
     int direct_passes = 64;  // passes that also gather direct light, then it is done
     bool guiding = false;    // learn where diffuse bounces should go (BounceGuide)
-    // Learn which paths to end and which to split (PathImportance); not under a guide.
+    // Learn which paths to end and which to split (PathImportance), guided or not.
     bool learned_roulette = true;
 };
 

@@ -157,8 +157,9 @@ void LightTracer::trace(const EmittedRay& ray, Rng& rng, RayScratch& out,
     std::vector<Path> pending;  // allocates only when a path splits
     // First come, first served: the path followed first, and its latest copies, may use it all.
     int spare = kMaxPaths - 1;
-    follow({ray.origin, ray.direction, ray.flux, ray.flux.max(), 0.0, 1.0, 0, -1, outside, true},
-           rng, out, first_hit, pending, spare);
+    follow(
+        {ray.origin, ray.direction, ray.flux, ray.flux.max(), 0.0, 1.0, 0, -1, -1, outside, true},
+        rng, out, first_hit, pending, spare);
     while (!pending.empty()) {
         const Path p = pending.back();
         pending.pop_back();
@@ -197,7 +198,8 @@ void LightTracer::follow(Path p, Rng& rng, RayScratch& out, const Hit* first_hit
         const Rgb reflected = p.flux * m.reflectance;
         const uint32_t slot = importance_ ? importance_->slot_of(x, side) : RayScratch::kNoSlot;
         if (importance_) importance_->prefetch(slot);
-        p.parent = out.begin_vertex(p.parent, slot, reflected.luminance());
+        p.parent = out.begin_vertex(p.parent, slot, reflected.luminance(), p.arrived_by);
+        p.arrived_by = -1;
         const int pixel = connect_to_camera(x, side, reflected / kPi, out);
         // Where the ray entered the visible scene: its first diffuse vertex, past any glass.
         if (p.first_diffuse && pixel >= 0) out.set_entry(pixel);
@@ -227,8 +229,7 @@ void LightTracer::follow(Path p, Rng& rng, RayScratch& out, const Hit* first_hit
 
 LightTracer::Fate LightTracer::fate(const Path& p, Rgb reflected, uint32_t slot, bool reached,
                                     int room) const {
-    // Not under a guide, whose feedback follows a single chain of vertices.
-    const double per_flux = importance_ && !guide_ ? importance_->copies_per_flux(slot) : -1.0;
+    const double per_flux = importance_ ? importance_->copies_per_flux(slot) : -1.0;
     if (per_flux < 0) {
         const double survive = std::min(1.0, reflected.max() / (kRouletteFloor * p.roulette_flux));
         return {survive, split_count(reached, reflected / survive, room)};
@@ -243,7 +244,7 @@ LightTracer::Fate LightTracer::fate(const Path& p, Rgb reflected, uint32_t slot,
 }
 
 int LightTracer::split_count(bool reached, Rgb flux, int room) const {
-    if (!reached || split_flux_ <= 0 || guide_) return 1;
+    if (!reached || split_flux_ <= 0) return 1;
     const double share = flux.luminance() / split_flux_;
     return share > 1 ? std::min(room, static_cast<int>(std::ceil(share))) : 1;
 }
@@ -254,7 +255,7 @@ bool LightTracer::bounce(Vec3 x, Vec3 side, Path& p, Rng& rng, RayScratch& out) 
         // carries nothing, and a zero flux would make the bounce's feedback infinite.
         if (!(p.flux.luminance() > 0)) return false;
         const BounceGuide::Draw g = guide_->sample(x, side, rng);
-        out.add_guided_bounce(g.slot, p.flux.luminance(), g.pdf);
+        p.arrived_by = out.add_guided_bounce(g.slot, p.flux.luminance(), g.pdf);
         const double cos_out = dot(g.direction, side);
         if (cos_out <= 0) return false;  // drawn into the surface: carries nothing
         p.flux *= cos_out / (kPi * g.pdf);

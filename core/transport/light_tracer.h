@@ -32,12 +32,10 @@ class LightTracer {
     // Splitting: a path that reaches a receiver carrying more than this flux luminance goes on
     // as independent copies (up to kMaxPaths in all), each with its share (0: never). Rays whose
     // weight the emission density left large (defensive rays on paths it neglects) then spread
-    // their later bounces over the camera's view instead of landing as a few heavy samples. Off
-    // under a guide, whose feedback follows a single chain of vertices.
+    // their later bounces over the camera's view instead of landing as a few heavy samples.
     void set_split_flux(double flux_luminance) { split_flux_ = flux_luminance; }
     // With a learned path importance, a vertex whose slot has learned plays roulette or splits
-    // as it says (PathImportance) instead of against the emitted flux and the split flux. Not
-    // with a guide, whose feedback follows a single chain of vertices.
+    // as it says (PathImportance) instead of against the emitted flux and the split flux.
     void set_importance(const PathImportance* importance) { importance_ = importance; }
     // At most this many paths per emitted ray, counting every copy split off on the way: a
     // bound on its work. Bounding only the copies waiting at a time let copies split again
@@ -53,7 +51,8 @@ class LightTracer {
         double tnear;
         double copies;  // how many copies of the emitted ray this path is one of
         int vertex;
-        int parent;  // the last diffuse vertex's number in the ray's scratch, -1 at the source
+        int parent;      // the last diffuse vertex's number in the ray's scratch, -1 at the source
+        int arrived_by;  // the guided bounce it left by, in the ray's scratch; -1: none
         bool outside, first_diffuse;
     };
     // Follows p until it ends; copies split off are appended to `pending` and taken from

@@ -119,9 +119,9 @@ TEST(BounceGuide, GridRespectsTheCellBoundAndTheTablesTheMemoryBound) {
 namespace fenestra {
 namespace {
 
-// RayScratch's feedback for guided bounces: a bounce at vertex k learns what vertices after k
-// added (Σ w y² per vertex), times (pdf / flux)²; light at k itself or before (an emitter's
-// own light at the sensors, vertex -1) is not the bounce's doing.
+// RayScratch's feedback for guided bounces: a bounce learns what the vertex it reached and
+// the vertices after it added (Σ w y² per vertex), times (pdf / flux)²; light at the vertex it
+// left or before (an emitter's own light at the sensors, vertex -1) is not the bounce's doing.
 TEST(BounceGuide, BounceFeedbackCountsOnlyLaterVertices) {
     FeedbackWeights weights = FeedbackWeights::relative({1.0, 1.0, 1.0}, {1.0});
     ASSERT_TRUE(weights.ready);
@@ -131,12 +131,12 @@ TEST(BounceGuide, BounceFeedbackCountsOnlyLaterVertices) {
     scratch.add_sensor(0, 5.0);  // vertex -1
     scratch.begin_vertex(-1);    // 0
     scratch.add_pixel(0, Rgb(1.0));
-    scratch.add_guided_bounce(7, 2.0, 0.5);
-    scratch.begin_vertex(0);  // 1
+    const int first = scratch.add_guided_bounce(7, 2.0, 0.5);
+    scratch.begin_vertex(0, RayScratch::kNoSlot, 0, first);  // 1
     scratch.add_pixel(1, Rgb(3.0));
     scratch.add_sensor(0, 2.0);
-    scratch.add_guided_bounce(9, 4.0, 1.0);
-    scratch.begin_vertex(1);  // 2
+    const int second = scratch.add_guided_bounce(9, 4.0, 1.0);
+    scratch.begin_vertex(1, RayScratch::kNoSlot, 0, second);  // 2
     scratch.add_pixel(2, Rgb(0.5));
     std::vector<BounceGuide::Record> records;
     scratch.fold_into(tally, weights, &records);
@@ -146,13 +146,46 @@ TEST(BounceGuide, BounceFeedbackCountsOnlyLaterVertices) {
     EXPECT_FLOAT_EQ(records[0].value, static_cast<float>(after0 * 0.25 * 0.25));
     EXPECT_EQ(records[1].slot, 9u);
     EXPECT_FLOAT_EQ(records[1].value, static_cast<float>(after1 * 0.25 * 0.25));
-    // The next ray starts from vertex -1 again, with nothing left over.
+    // The next ray starts from vertex -1 again, with nothing left over; a bounce that reaches
+    // no diffuse vertex learns zero.
     EXPECT_EQ(scratch.begin_vertex(-1), 0);
     scratch.add_guided_bounce(3, 1.0, 1.0);
     records.clear();
     scratch.fold_into(tally, weights, &records);
     ASSERT_EQ(records.size(), 1u);
     EXPECT_EQ(records[0].value, 0.0f);
+}
+
+// A path split at a vertex: each copy's bounce learns from its own branch only, not from what
+// its sibling copies found, so the directions that found nothing read zero.
+TEST(BounceGuide, SplitCopiesLearnFromTheirOwnBranch) {
+    FeedbackWeights weights = FeedbackWeights::relative({1.0, 1.0, 1.0}, {});
+    ASSERT_TRUE(weights.ready);
+    const double wp = weights.pixel[0];
+    RayScratch scratch(0, true);
+    Tally tally(3, 0);
+    scratch.begin_vertex(-1);  // 0, where the path splits into three copies
+    const int lit = scratch.add_guided_bounce(1, 1.0, 2.0);
+    const int dark = scratch.add_guided_bounce(2, 1.0, 2.0);
+    scratch.add_guided_bounce(3, 1.0, 2.0);                // leaves the scene
+    scratch.begin_vertex(0, RayScratch::kNoSlot, 0, lit);  // 1
+    scratch.add_pixel(0, Rgb(3.0));
+    const int on = scratch.add_guided_bounce(4, 1.0, 1.0);
+    scratch.begin_vertex(1, RayScratch::kNoSlot, 0, on);  // 2
+    scratch.add_pixel(1, Rgb(1.0));
+    scratch.resume_at(0);
+    scratch.begin_vertex(0, RayScratch::kNoSlot, 0, dark);  // 3: in view of nothing
+    std::vector<BounceGuide::Record> records;
+    scratch.fold_into(tally, weights, &records);
+    ASSERT_EQ(records.size(), 4u);
+    EXPECT_EQ(records[0].slot, 1u);
+    EXPECT_FLOAT_EQ(records[0].value, static_cast<float>((wp * 9.0 + wp * 1.0) * 4.0));
+    EXPECT_EQ(records[1].slot, 2u);
+    EXPECT_EQ(records[1].value, 0.0f);
+    EXPECT_EQ(records[2].slot, 3u);
+    EXPECT_EQ(records[2].value, 0.0f);
+    EXPECT_EQ(records[3].slot, 4u);
+    EXPECT_FLOAT_EQ(records[3].value, static_cast<float>(wp * 1.0));
 }
 
 }  // namespace

@@ -79,7 +79,7 @@ def test_guiding_lowers_the_error_behind_the_gap():
     for seed in (1, 2, 3, 4):
         typical = {}
         for guiding in (False, True):
-            # The fixed roulette both times, as a guided session has it.
+            # The fixed roulette both times: the bounces alone make the difference.
             s = fx.Session(scene, sensors=no_sensors, emission="adaptive", seed=seed,
                            rays_per_pass=1 << 17, guiding=guiding, learned_roulette=False)
             s.run(passes=60)
