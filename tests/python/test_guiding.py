@@ -68,7 +68,8 @@ def test_guiding_lowers_the_error_behind_the_gap():
 
     The statistic is the median over the region's pixels of the relative error estimate (4-9%
     of the pixels are still dark unguided, and count as infinitely noisy). Seeds 1-4 read
-    0.71-0.73 unguided and 0.38-0.43 guided (ratios 0.54-0.59); with PCG32, before the
+    0.56-0.61 unguided and 0.32-0.34 guided (ratios 0.55-0.58, session 25; 0.71-0.73 and
+    0.38-0.43 when last recorded, before guided paths split); with PCG32, before the
     generator changed, seeds 1-12 read ratios of 0.51-0.65. The region mean's error is not
     used: it is set by the few heaviest rays of a run, and its ratio swings from 0.2 to 5
     between sets of four seeds (docs/VALIDATION.md). The means are not compared either: in
