@@ -151,9 +151,8 @@ void LightTracer::trace(const EmittedRay& ray, Rng& rng, RayScratch& out,
         Vec3 side = dot(n, ray.direction) > 0 ? n : -n;
         connect_to_sensors(ray.origin, side, ray.flux / kPi, out);
     }
-    // Daylight that has not crossed a portal yet is outside: its bounces aim at the portals
-    // (unless a guide draws them; then nobody asks).
-    const bool outside = portal_bounce_ && !guide_ && ray.source != Source::Surface;
+    // Daylight that has not crossed a portal yet is outside: its bounces aim at the portals.
+    const bool outside = portal_bounce_ && ray.source != Source::Surface;
     std::vector<Path> pending;  // allocates only when a path splits
     // First come, first served: the path followed first, and its latest copies, may use it all.
     int spare = kMaxPaths - 1;
@@ -250,7 +249,12 @@ int LightTracer::split_count(bool reached, Rgb flux, int room) const {
 }
 
 bool LightTracer::bounce(Vec3 x, Vec3 side, Path& p, Rng& rng, RayScratch& out) const {
-    if (guide_) {
+    if (p.outside) {
+        const PortalBounce::Draw b = portal_bounce_->sample(x, side, rng);
+        if (b.weight == 0) return false;  // drawn into the surface: carries nothing
+        p.flux *= b.weight;
+        p.dir = b.direction;
+    } else if (guide_) {
         // A colour the surface does not reflect (red light on a green wall) ends here: it
         // carries nothing, and a zero flux would make the bounce's feedback infinite.
         if (!(p.flux.luminance() > 0)) return false;
@@ -260,11 +264,6 @@ bool LightTracer::bounce(Vec3 x, Vec3 side, Path& p, Rng& rng, RayScratch& out) 
         if (cos_out <= 0) return false;  // drawn into the surface: carries nothing
         p.flux *= cos_out / (kPi * g.pdf);
         p.dir = g.direction;
-    } else if (p.outside) {
-        const PortalBounce::Draw b = portal_bounce_->sample(x, side, rng);
-        if (b.weight == 0) return false;  // drawn into the surface: carries nothing
-        p.flux *= b.weight;
-        p.dir = b.direction;
     } else {
         p.dir = Frame(side).to_world(sample_cosine_hemisphere(rng));
     }

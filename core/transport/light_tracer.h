@@ -18,9 +18,9 @@ namespace fenestra {
 
 class LightTracer {
   public:
-    // With a guide, diffuse bounces draw their directions from it. Else, given portals, the
-    // bounces of daylight that has not yet crossed one are aimed at them in part (PortalBounce);
-    // the others are cosine-weighted.
+    // Given portals, the bounces of daylight that has not yet crossed one are aimed at them in
+    // part (PortalBounce). The others draw their directions from the guide when there is one,
+    // else cosine-weighted.
     LightTracer(const Scene& scene, const Receivers& receivers, const BounceGuide* guide = nullptr,
                 const Portals* portals = nullptr);
     // The first hits of n emitted rays, traced as Embree packets (a batch's rays share a
