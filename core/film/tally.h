@@ -72,7 +72,7 @@ class alignas(64) RayScratch {
           by_vertex_(by_vertex) {}
     static constexpr uint32_t kNoSlot = 0xFFFFFFFF;
     // Each diffuse vertex opens with this, so that guided bounces and path importance learn
-    // what came after them: the vertex the path left before it (-1: the source), and for path
+    // what came after them: the vertex the path left before it (-1: the source), for path
     // importance its slot and the flux luminance leaving it, and the guided bounce that led
     // here (-1: none). Returns the vertex's number.
     int begin_vertex(int parent, uint32_t importance_slot = kNoSlot, double flux = 0,

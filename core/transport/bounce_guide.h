@@ -2,7 +2,8 @@
 // Guided diffuse bounces, past METHOD.md (whose learned density covers emission only). Light
 // that reaches an inner room through the gap under its door, or a wall from a sun patch, has
 // left each diffuse bounce in a few directions; no emission density can aim there. Where a
-// forward ray leaves a diffuse surface, its direction is drawn from a mix of the cosine
+// forward ray leaves a diffuse surface (outdoors under portals, PortalBounce aims it instead),
+// its direction is drawn from a mix of the cosine
 // density and a learned one, piecewise constant over equal-solid-angle direction bins in each
 // cell of a grid over the scene. As for emission (density 7), a bin's share is ∝ sqrt(<V>):
 // V is the squared weighted contribution of the rest of the path per unit flux leaving the

@@ -68,7 +68,7 @@ class LightTracer {
         int copies;
     };
     Fate fate(const Path& p, Rgb reflected, uint32_t slot, bool reached, int room) const;
-    // Draws p's direction out of x (guide, portals or cosine) and weighs its flux; false when
+    // Draws p's direction out of x (portals, guide or cosine) and weighs its flux; false when
     // the path ends there.
     bool bounce(Vec3 x, Vec3 side, Path& p, Rng& rng, RayScratch& out) const;
     // Light leaving point x (on the side of unit normal `side`) toward each receiver, with

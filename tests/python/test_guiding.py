@@ -32,9 +32,10 @@ def test_guided_integrating_sphere_is_exact():
     assert_sensors_read(session, ref)
 
 
-@pytest.mark.parametrize("emission", ["uniform", "adaptive"])
+@pytest.mark.parametrize("emission", ["uniform", "adaptive", "portal+adaptive"])
 def test_guided_agrees_with_unguided_on_the_daylit_room(emission):
-    """Region and every sensor within 4σ of unguided `uniform`."""
+    """Region and every sensor within 4σ of unguided `uniform`. Under `portal+adaptive` the
+    bounces outside, before the window, aim at it and the guide draws the others."""
     scene = fx.load_scene(str(DAYLIT_ROOM))
     runs = {}
     for guiding in (False, True):
@@ -69,7 +70,7 @@ def test_guiding_lowers_the_error_behind_the_gap():
     The statistic is the median over the region's pixels of the relative error estimate (4-9%
     of the pixels are still dark unguided, and count as infinitely noisy). Seeds 1-4 read
     0.56-0.61 unguided and 0.32-0.34 guided (ratios 0.55-0.58, session 25; 0.71-0.73 and
-    0.38-0.43 when last recorded, before guided paths split); with PCG32, before the
+    0.38-0.43 when last recorded, in c8cce0e); with PCG32, before the
     generator changed, seeds 1-12 read ratios of 0.51-0.65. The region mean's error is not
     used: it is set by the few heaviest rays of a run, and its ratio swings from 0.2 to 5
     between sets of four seeds (docs/VALIDATION.md). The means are not compared either: in
