@@ -3,14 +3,13 @@
 // that reaches an inner room through the gap under its door, or a wall from a sun patch, has
 // left each diffuse bounce in a few directions; no emission density can aim there. Where a
 // forward ray leaves a diffuse surface (outdoors under portals, PortalBounce aims it instead),
-// its direction is drawn from a mix of the cosine
-// density and a learned one, piecewise constant over equal-solid-angle direction bins in each
-// cell of a grid over the scene. As for emission (density 7), a bin's share is ∝ sqrt(<V>):
-// V is the squared weighted contribution of the rest of the path per unit flux leaving the
-// bounce, times the density its direction was drawn with, i.e. with the bounce's own weight
-// divided out, so V does not depend on how this bounce's direction is drawn and every pass
-// pools (its mean still follows how the later bounces are guided).
-// The cosine share keeps every direction possible, so any learned state is unbiased.
+// its direction is drawn from a mix of the cosine density and a learned one, piecewise
+// constant over equal-solid-angle direction bins in each cell of a grid over the scene. As for
+// emission (density 7), a bin's share is ∝ sqrt(<V>): V is the squared weighted contribution of the
+// rest of the path per unit flux leaving the bounce, times the density its direction was drawn
+// with, i.e. with the bounce's own weight divided out, so V does not depend on how this bounce's
+// direction is drawn and every pass pools (its mean still follows how the later bounces are
+// guided). The cosine share keeps every direction possible, so any learned state is unbiased.
 #include <cstdint>
 #include <vector>
 
