@@ -87,10 +87,11 @@ void RayScratch::record_bounces(const FeedbackWeights& weights,
     }
 }
 
-void RayScratch::record_importance(const FeedbackWeights& weights, PathImportance::Feedback& out) {
+void RayScratch::record_importance(const FeedbackWeights& weights, bool summed,
+                                   PathImportance::Feedback& out) {
     // Most rays add nothing: every vertex of theirs had nothing after it.
     const bool added = !pixels_.empty() || !sensor_samples_.empty();
-    if (added) sum_later_moments(weights);
+    if (added && !summed) sum_later_moments(weights);
     // Each vertex's count becomes its own and those of every vertex after it.
     for (std::size_t v = vertices_.size(); v-- > 0;)
         if (vertices_[v].parent >= 0) vertices_[vertices_[v].parent].traced += vertices_[v].traced;
@@ -107,10 +108,10 @@ void RayScratch::record_importance(const FeedbackWeights& weights, PathImportanc
 double RayScratch::fold_into(Tally& tally, const FeedbackWeights& weights,
                              std::vector<BounceGuide::Record>* guide_records,
                              PathImportance::Feedback* importance) {
-    if (guide_records && weights.ready && !bounces_.empty())
-        record_bounces(weights, *guide_records);
+    const bool learns_bounces = guide_records && weights.ready && !bounces_.empty();
+    if (learns_bounces) record_bounces(weights, *guide_records);
     const bool learns_importance = importance && weights.ready;
-    if (learns_importance) record_importance(weights, *importance);
+    if (learns_importance) record_importance(weights, learns_bounces, *importance);
     bounces_.clear();
     vertices_.clear();
     sensor_samples_.clear();

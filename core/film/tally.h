@@ -130,7 +130,9 @@ class alignas(64) RayScratch {
     // Each vertex's own Σ w y² into subtree_, then sum_later().
     void sum_later_moments(const FeedbackWeights& weights);
     void record_bounces(const FeedbackWeights& weights, std::vector<BounceGuide::Record>& out);
-    void record_importance(const FeedbackWeights& weights, PathImportance::Feedback& out);
+    // `summed`: record_bounces has just made the sums it needs.
+    void record_importance(const FeedbackWeights& weights, bool summed,
+                           PathImportance::Feedback& out);
 
     struct PixelSample {
         int pixel, vertex;
