@@ -345,7 +345,7 @@ PYBIND11_MODULE(_core, m) {
                          std::optional<Sensors> sensors, std::string emission,
                          std::optional<double> defensive, uint64_t seed, int threads,
                          uint64_t rays_per_pass, int sky_samples, int direct_passes, bool guiding,
-                         bool learned_roulette) {
+                         bool learned_roulette, bool aim_at_glass) {
                  SessionOptions o;
                  o.emission = std::move(emission);
                  o.defensive = defensive;
@@ -356,6 +356,7 @@ PYBIND11_MODULE(_core, m) {
                  o.direct_passes = direct_passes;
                  o.guiding = guiding;
                  o.learned_roulette = learned_roulette;
+                 o.aim_at_glass = aim_at_glass;
                  py::gil_scoped_release release;  // building the BVH and tables can take a while
                  return std::make_unique<Session>(scene, std::move(camera), std::move(sensors), o);
              }),
@@ -366,7 +367,8 @@ PYBIND11_MODULE(_core, m) {
              py::arg("sky_samples") = SessionOptions{}.sky_samples,
              py::arg("direct_passes") = SessionOptions{}.direct_passes,
              py::arg("guiding") = SessionOptions{}.guiding,
-             py::arg("learned_roulette") = SessionOptions{}.learned_roulette)
+             py::arg("learned_roulette") = SessionOptions{}.learned_roulette,
+             py::arg("aim_at_glass") = SessionOptions{}.aim_at_glass)
         .def(
             "run",
             [](Session& s, std::optional<int> passes, std::optional<double> seconds) {

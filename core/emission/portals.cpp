@@ -108,12 +108,16 @@ void collect_hit(const RTCFilterFunctionNArguments* args) {
 
 }  // namespace
 
-Portals::Portals(const Scene& scene) {
+Portals::Portals(const Scene& scene, PortalSource source) {
     std::vector<uint32_t> openings;
     for (uint32_t t = 0; t < scene.triangle_count(); ++t) {
         const int32_t tag = scene.portal_tag(t);
-        if (tag == static_cast<int32_t>(PortalTag::Window) ||
-            tag == static_cast<int32_t>(PortalTag::Door))
+        if (source == PortalSource::GlassPanes) {
+            if (scene.material(t).kind == Material::Kind::Glass)
+                triangles_.push_back(
+                    make_triangle(scene.vertex(t, 0), scene.vertex(t, 1), scene.vertex(t, 2)));
+        } else if (tag == static_cast<int32_t>(PortalTag::Window) ||
+                   tag == static_cast<int32_t>(PortalTag::Door))
             triangles_.push_back(
                 make_triangle(scene.vertex(t, 0), scene.vertex(t, 1), scene.vertex(t, 2)));
         else if (tag == static_cast<int32_t>(PortalTag::Opening))

@@ -1,6 +1,8 @@
 #pragma once
 // The openings light is sent through (Algorithm 1 of METHOD.md): window and door faces as they
 // are, and each connected group of opening faces replaced by the triangles of its convex hull.
+// Or, with no marking at all, the scene's glass panes as windows (PortalSource::GlassPanes):
+// what outdoor bounces aim at when the emission has no portals.
 #include <embree3/rtcore.h>
 
 #include <memory>
@@ -32,9 +34,11 @@ struct PortalCrossing {
     double u1, u2;
 };
 
+enum class PortalSource { FaceTags, GlassPanes };
+
 class Portals {
   public:
-    explicit Portals(const Scene& scene);
+    explicit Portals(const Scene& scene, PortalSource source = PortalSource::FaceTags);
     Portals(const Portals&) = delete;
     Portals& operator=(const Portals&) = delete;
 

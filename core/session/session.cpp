@@ -59,6 +59,11 @@ int arena_threads(int threads) {
 
 using Clock = std::chrono::steady_clock;
 
+// `portal+adaptive` on a scene without portal faces is `adaptive`, and aims as it does.
+bool marks_no_portals(const EmissionStrategy& strategy) {
+    return !strategy.portals() || strategy.portals()->empty();
+}
+
 }  // namespace
 
 Session::Session(const SceneDesc& scene, std::optional<Camera> camera,
@@ -77,7 +82,11 @@ Session::Session(const SceneDesc& scene, std::optional<Camera> camera,
                       ? std::optional<PathImportance>(std::in_place, scene_.lo(), scene_.hi(),
                                                       PathImportance::Settings{})
                       : std::nullopt),
-      tracer_(scene_, receivers_, guide_ ? &*guide_ : nullptr, strategy_->portals()),
+      glass_panes_(options_.aim_at_glass && marks_no_portals(*strategy_)
+                       ? std::make_unique<const Portals>(scene_, PortalSource::GlassPanes)
+                       : nullptr),
+      tracer_(scene_, receivers_, guide_ ? &*guide_ : nullptr,
+              glass_panes_ ? glass_panes_.get() : strategy_->portals()),
       direct_light_(sources_, receivers_, options_.sky_samples),
       arena_(arena_threads(options_.threads)),
       feedback_weights_(receivers_.pixel_count(), receivers_.sensors.size()) {
@@ -90,6 +99,7 @@ Session::Session(const SceneDesc& scene, std::optional<Camera> camera,
     if (sources_.total_flux() <= 0)
         warnings_.push_back("scene has no light: no sky, no sun and no emitting surface");
     if (importance_) tracer_.set_importance(&*importance_);
+    if (glass_panes_) tracer_.portals_are_the_panes();
     reset_results();
 }
 
@@ -488,6 +498,9 @@ SessionStats Session::stats() const {
                                                                   importance_->slots_learned()},
                                    {"roulette_memory_bytes", importance_->memory_bytes()}})
             s.emission_state.emplace_back(name, value);
+    if (glass_panes_ && !glass_panes_->empty())
+        s.emission_state.emplace_back("glass_triangles_aimed_at",
+                                      static_cast<double>(glass_panes_->triangles().size()));
     return s;
 }
 

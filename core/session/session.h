@@ -36,6 +36,10 @@ struct SessionOptions {
     bool guiding = false;    // learn where diffuse bounces should go (BounceGuide)
     // Learn which paths to end and which to split (PathImportance), guided or not.
     bool learned_roulette = true;
+    // Where the emission has no portals, a path's first diffuse bounce, if it has crossed no
+    // glass yet, aims in part at the scene's glass panes (PortalBounce), as bounces outside
+    // aim at the portals under `portal`.
+    bool aim_at_glass = true;
 };
 
 struct SessionStats {
@@ -105,6 +109,7 @@ class Session {
     std::unique_ptr<EmissionStrategy> strategy_;
     std::optional<BounceGuide> guide_;
     std::optional<PathImportance> importance_;
+    std::unique_ptr<const Portals> glass_panes_;  // aim_at_glass's targets, when in use
     LightTracer tracer_;
     DirectLight direct_light_;
     tbb::task_arena arena_;

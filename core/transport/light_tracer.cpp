@@ -177,10 +177,12 @@ void LightTracer::follow(Path p, Rng& rng, RayScratch& out, const Hit* first_hit
         first_hit = nullptr;
         out.count_traced();
         if (!hit.found) return;
-        // A pane that is a portal counts as crossed when it is reached.
-        if (p.outside && portal_bounce_->crosses(p.origin, p.dir, hit.t + scene_.epsilon()))
-            p.outside = false;
         const Material& m = scene_.material(hit.triangle);
+        // A pane that is a portal counts as crossed when it is reached.
+        if (p.outside && (portals_are_panes_
+                              ? m.kind == Material::Kind::Glass
+                              : portal_bounce_->crosses(p.origin, p.dir, hit.t + scene_.epsilon())))
+            p.outside = false;
         if (m.kind == Material::Kind::Glass) {
             // Specular: reflect or pass straight through, chosen in proportion, absorbing the rest.
             GlassResponse g = thin_glass(dot(p.dir, hit.normal), m.ior, m.transmissivity);
@@ -254,6 +256,7 @@ bool LightTracer::bounce(Vec3 x, Vec3 side, Path& p, Rng& rng, RayScratch& out) 
         if (b.weight == 0) return false;  // drawn into the surface: carries nothing
         p.flux *= b.weight;
         p.dir = b.direction;
+        if (portals_are_panes_) p.outside = false;
     } else if (guide_) {
         // A colour the surface does not reflect (red light on a green wall) ends here: it
         // carries nothing, and a zero flux would make the bounce's feedback infinite.

@@ -37,6 +37,11 @@ class LightTracer {
     // With a learned path importance, a vertex whose slot has learned plays roulette or splits
     // as it says (PathImportance) instead of against the emitted flux and the split flux.
     void set_importance(const PathImportance* importance) { importance_ = importance; }
+    // The portals are the scene's glass panes (an unmarked scene): a path crosses one where it
+    // meets glass, with no query of its own, and only its first diffuse bounce aims, since the
+    // panes need not be all the openings: daylight that came in by an unglazed door has
+    // crossed none, and aiming its every bounce sent it back out.
+    void portals_are_the_panes() { portals_are_panes_ = true; }
     // At most this many paths per emitted ray, counting every copy split off on the way: a
     // bound on its work. Bounding only the copies waiting at a time let copies split again
     // without end (docs/PERFORMANCE.md, session 21).
@@ -83,6 +88,7 @@ class LightTracer {
     const Receivers& receivers_;
     const BounceGuide* guide_;
     std::optional<PortalBounce> portal_bounce_;
+    bool portals_are_panes_ = false;
     double split_flux_ = 0;
     const PathImportance* importance_ = nullptr;
     // Sensors that share a normal n, by increasing n·p. A point x is in front of those with

@@ -24,6 +24,9 @@ def _parser() -> argparse.ArgumentParser:
                         "openings after a bounce, e.g. a gap under a door)")
     r.add_argument("--learned-roulette", action=argparse.BooleanOptionalAction, default=True,
                    help="learn which paths to end and which to split (default: on)")
+    r.add_argument("--aim-at-glass", action=argparse.BooleanOptionalAction, default=True,
+                   help="with no portals marked, aim bounces outside at the glass panes "
+                        "(default: on)")
     r.add_argument("--seconds", type=float, default=None, help="time budget")
     r.add_argument("--passes", type=int, default=None, help="pass budget")
     r.add_argument("--seed", type=int, default=0)
@@ -54,7 +57,8 @@ def render(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     session = fx.Session(scene, emission=args.emission, defensive=args.defensive, seed=args.seed,
                          threads=args.threads, rays_per_pass=args.rays_per_pass,
-                         guiding=args.guiding, learned_roulette=args.learned_roulette)
+                         guiding=args.guiding, learned_roulette=args.learned_roulette,
+                         aim_at_glass=args.aim_at_glass)
     passes = args.passes if args.passes is not None else (None if args.seconds else 16)
     start = time.monotonic()
     log = []
@@ -96,11 +100,13 @@ def render(args: argparse.Namespace) -> int:
     guide = st["emission_state"].get("guide_cells_guiding")
     share = st["emission_state"].get("adaptive_share")
     roulette = st["emission_state"].get("roulette_slots_learned")
+    glass = st["emission_state"].get("glass_triangles_aimed_at")
     print(f"{st['passes']} passes, {st['rays_emitted']} rays, {st['seconds']:.1f} s, "
           f"{st['rays_per_second']:.3g} rays/s, useful fraction {st['useful_fraction']:.3g}"
           + (f", {guide:.0f} cells guiding bounces" if guide is not None else "")
           + (f", {share:.0%} of rays from adaptive" if share is not None else "")
           + (f", roulette learned in {roulette:.0f} slots" if roulette is not None else "")
+          + (f", bounces outside aimed at {glass:.0f} glass triangles" if glass is not None else "")
           + f"; mean luminance {mean:.4g} ± {err:.2g} cd/m² -> {out}/")
     return 0
 

@@ -42,7 +42,7 @@ def session_options(settings) -> dict:
                 seed=settings.seed, threads=settings.threads,
                 rays_per_pass=settings.rays_per_pass, sky_samples=settings.sky_samples,
                 direct_passes=settings.direct_passes, guiding=settings.guiding,
-                learned_roulette=settings.learned_roulette)
+                learned_roulette=settings.learned_roulette, aim_at_glass=settings.aim_at_glass)
 
 
 def store_lux(object_name: str, lux: np.ndarray) -> str | None:

@@ -45,6 +45,11 @@ class FenestraRenderSettings(bpy.types.PropertyGroup):
         description="Learn which light paths to end early (those that reach nothing the "
                     "camera or the sensors see) and which to split into several (those "
                     "that do). Unbiased; converges faster on most interiors")
+    aim_at_glass: BoolProperty(
+        name="Aim at Glass", default=True,
+        description="Where no portals are marked (uniform, adaptive), aim half of the "
+                    "bounces outside (off the ground, the facades) at the window glass, so "
+                    "light reflected into the windows converges sooner. Unbiased")
     seed: IntProperty(name="Seed", min=0, default=0,
                       description="Random seed; same seed and threads give the same image")
     threads: IntProperty(name="Threads", min=0, default=0, description="0: all cores")

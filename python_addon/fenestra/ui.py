@@ -82,6 +82,7 @@ class RENDER_PT_fenestra_emission(_EnginePanel, bpy.types.Panel):
         sub.prop(s, "defensive", text="")
         layout.prop(s, "guiding")
         layout.prop(s, "learned_roulette")
+        layout.prop(s, "aim_at_glass")
         col = layout.column()
         col.prop(s, "sky_samples")
         col.prop(s, "direct_passes")

@@ -237,6 +237,17 @@ def test_learned_roulette_reaches_the_session(empty_file, sessions):
     assert "roulette_slots_learned" not in sessions[1][1].stats()["emission_state"]
 
 
+def test_aim_at_glass_reaches_the_session(empty_file, sessions):
+    """The Emission panel's Aim at Glass checkbox is what the final render's Session gets: on
+    by default, and off when unticked."""
+    import bpy
+    scene = scenes.build_blender(empty_file, passes=1, rays_per_pass=1 << 12)
+    bpy.ops.render.render()
+    scene.fenestra.aim_at_glass = False
+    bpy.ops.render.render()
+    assert [kwargs["aim_at_glass"] for kwargs, _ in sessions] == [True, False]
+
+
 def test_no_camera_is_reported(empty_file):
     import bpy
     scene = scenes.build_blender(empty_file, passes=1)

@@ -466,6 +466,7 @@ def test_scene_changed_filters_updates(restarts):
     assert restarts(lambda: setattr(scene.fenestra, "defensive", 0.5))
     assert restarts(lambda: setattr(scene.fenestra, "guiding", True))
     assert restarts(lambda: setattr(scene.fenestra, "learned_roulette", False))
+    assert restarts(lambda: setattr(scene.fenestra, "aim_at_glass", False))
     assert restarts(lambda: setattr(scene.world.fenestra, "cie_type", 3))
     material = bpy.data.materials["table"]
     assert restarts(lambda: setattr(material.fenestra, "type", "BLACK"))

@@ -1206,5 +1206,25 @@ TEST(PortalSampling, CrossingsListEveryTriangleOnTheLine) {
     EXPECT_EQ(portals.crossings({0.7, -5, 0.8}, {0, 1, 0}), 20);
 }
 
+// With no marking, the glass panes are the windows (Session's aim_at_glass): every glass
+// triangle, tagged or not, and nothing else; the face tags alone pick the marked faces.
+TEST(PortalHulls, GlassPanesAreTheWindowsWithoutTags) {
+    SceneDesc desc;
+    add_rect(desc, {"pane", {0, 0, 1}, {1.2, 0, 0}, {0, 0, 1.5}, PortalTag::None},
+             Material::glass(1.52, 0.96));
+    add_rect(desc, {"door", {3, 0, 0}, {0.9, 0, 0}, {0, 0, 2.1}, PortalTag::Door},
+             Material::diffuse(Rgb(0.5)));
+    add_rect(desc, {"wall", {0, 1, 0}, {5, 0, 0}, {0, 0, 3}, PortalTag::None},
+             Material::diffuse(Rgb(0.5)));
+    const Scene scene(desc);
+    const Portals glass(scene, PortalSource::GlassPanes), tags(scene);
+    EXPECT_EQ(glass.triangles().size(), 2u);
+    EXPECT_NEAR(glass.total_area(), 1.2 * 1.5, 1e-6);
+    EXPECT_EQ(glass.crossings({0.6, -1, 1.7}, {0, 1, 0}), 1);
+    EXPECT_EQ(glass.crossings({3.4, -1, 1.0}, {0, 1, 0}), 0) << "the door is no pane";
+    EXPECT_EQ(tags.triangles().size(), 2u);
+    EXPECT_NEAR(tags.total_area(), 0.9 * 2.1, 1e-6);
+}
+
 }  // namespace
 }  // namespace fenestra
