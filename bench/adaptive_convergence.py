@@ -6,7 +6,8 @@ Sessions run with the camera only (no sensors), so the learned density serves th
 is measured.
 
 Targets: inner room adaptive >= 3x and portal+adaptive >= 5x lower RMS than uniform; house
-adaptive >= 6x (the article: 1.66x and 4.25x).
+adaptive >= 6x (the article: 1.66x and 4.25x). `house_far_ground` is the house on a ground
+out to near the horizon.
 """
 from __future__ import annotations
 
@@ -27,7 +28,22 @@ SCENES = {
     "house": ("scenes/house/house_tagged.fenestra.json",
               ["uniform", "adaptive", "portal+adaptive"], "adaptive"),
     "house_snow": ("scenes/house/house_snow.fenestra.json", ["uniform", "adaptive"], "adaptive"),
+    # The tagged house on a ground out to near the horizon (make_house.FAR_GROUND); built here.
+    # `portal+adaptive` is by far the least noisy there, so it makes the reference.
+    "house_far_ground": ("bench/results/house_far_ground.fenestra.json",
+                         ["uniform", "adaptive", "portal+adaptive"], "portal+adaptive"),
 }
+# Without aiming bounces outside at the glass (Session(aim_at_glass=False)), on the houses.
+UNAIMED = {"house": ["adaptive"], "house_far_ground": ["uniform", "adaptive"]}
+
+
+def house_far_ground() -> None:
+    import sys
+    sys.path.insert(0, str(ROOT / "scenes" / "house"))
+    import make_house
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    make_house.build(tagged=True, ground=make_house.FAR_GROUND).save(
+        str(ROOT / SCENES["house_far_ground"][0]))
 
 
 def learn_seconds(file: str, emission: str, seconds: float) -> float:
@@ -72,6 +88,8 @@ def main() -> None:
     args = p.parse_args()
     for name in args.scenes:
         file, strategies, ref_emission = SCENES[name]
+        if name == "house_far_ground":
+            house_far_ground()
         path = str(ROOT / file)
         ref = reference(Strategy(ref_emission, path, ref_emission), args.reference_seconds,
                         RESULTS, camera_only=True)
@@ -79,6 +97,8 @@ def main() -> None:
         rows = [Strategy(e, path, e) for e in strategies]
         rows += [Strategy(f"{e} + guiding", path, e, guiding=True) for e in strategies
                  if "adaptive" in e]
+        rows += [Strategy(f"{e}, cosine bounces outside", path, e, aim_at_glass=False)
+                 for e in UNAIMED.get(name, [])]
         # The article's baseline: no optimization, paths ended by the fixed roulette.
         rows.append(Strategy("uniform, fixed roulette", path, "uniform", learned_roulette=False))
         runs = compare(rows, ref, args.seconds, args.step, camera_only=True, seeds=args.seeds)

@@ -32,6 +32,7 @@ class Strategy:
     defensive: float | None = None
     guiding: bool = False  # guided diffuse bounces (Session(guiding=True))
     learned_roulette: bool = True  # Session(learned_roulette=...)
+    aim_at_glass: bool = True  # Session(aim_at_glass=...)
 
 
 @dataclasses.dataclass
@@ -67,7 +68,8 @@ def session(strategy: Strategy, seed: int,
     scene = fx.load_scene(strategy.scene)
     s = fx.Session(scene, sensors=NO_SENSORS if camera_only else None,
                    emission=strategy.emission, defensive=strategy.defensive, seed=seed,
-                   guiding=strategy.guiding, learned_roulette=strategy.learned_roulette)
+                   guiding=strategy.guiding, learned_roulette=strategy.learned_roulette,
+                   aim_at_glass=strategy.aim_at_glass)
     return s, region_of(scene)
 
 

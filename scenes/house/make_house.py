@@ -98,6 +98,10 @@ EAVES = 0.3
 SILL, WINDOW_H = 0.9, 1.4             # above each floor
 DOOR_W, DOOR_H = 0.9, 2.1             # interior doorways
 GROUND = 36.0
+# A ground out to within ~2° below the camera's horizon, as the README asks of a model: the
+# 36 m square ends 13 m past the west facade, and the camera sees black through that window
+# below ~15°. bench/adaptive_convergence.py builds the house on it too (`house_far_ground`).
+FAR_GROUND = 300.0
 
 # Interior walls, per storey: (axis, centre line, from, to, [doorway starts]) where axis 1 is a
 # wall running along x at y = centre (thickness along y) and axis 0 one along y at x = centre.
@@ -225,8 +229,10 @@ def interior_walls(storey):
 
 
 # --- the scene --------------------------------------------------------------------------------
-def build(ground_reflectance=GROUND_RHO, tagged=False, closed=False) -> fx.Scene:
-    """The house; `tagged` tags every pane 1 (window), `closed` covers every pane with black."""
+def build(ground_reflectance=GROUND_RHO, tagged=False, closed=False,
+          ground=GROUND) -> fx.Scene:
+    """The house; `tagged` tags every pane 1 (window), `closed` covers every pane with black;
+    `ground` is the side of the ground's square."""
     scene = fx.Scene()
     fx0, fy0, fx1, fy1 = FOOT
     all_windows = windows()
@@ -275,10 +281,10 @@ def build(ground_reflectance=GROUND_RHO, tagged=False, closed=False) -> fx.Scene
             scene.add_mesh(*pane_cover(facade, a0, z0, a1, z1), material=fx.Black(),
                            name=f"cover_{name}")
 
-    gx0 = 0.5 * (fx0 + fx1) - GROUND / 2
-    gy0 = 0.5 * (fy0 + fy1) - GROUND / 2
+    gx0 = 0.5 * (fx0 + fx1) - ground / 2
+    gy0 = 0.5 * (fy0 + fy1) - ground / 2
     hole = (sx0 - gx0, sy0 - gy0, sx1 - gx0, sy1 - gy0)
-    scene.add_mesh(*rectangle((gx0, gy0, 0.0), (GROUND, 0, 0), (0, GROUND, 0), holes=[hole]),
+    scene.add_mesh(*rectangle((gx0, gy0, 0.0), (ground, 0, 0), (0, ground, 0), holes=[hole]),
                    material=fx.Diffuse(ground_reflectance), name="ground")
 
     clear_sky_and_sun(scene, SUN_ELEVATION, SUN_AZIMUTH, SKY_HORIZONTAL, SUN_NORMAL)
