@@ -108,22 +108,23 @@ void collect_hit(const RTCFilterFunctionNArguments* args) {
 
 }  // namespace
 
-Portals::Portals(const Scene& scene, PortalSource source) {
+Portals::Portals(const Scene& scene, PortalSource source) : source_(source) {
     std::vector<uint32_t> openings;
     for (uint32_t t = 0; t < scene.triangle_count(); ++t) {
         const int32_t tag = scene.portal_tag(t);
-        if (source == PortalSource::GlassPanes) {
-            if (scene.material(t).kind == Material::Kind::Glass)
-                triangles_.push_back(
-                    make_triangle(scene.vertex(t, 0), scene.vertex(t, 1), scene.vertex(t, 2)));
-        } else if (tag == static_cast<int32_t>(PortalTag::Window) ||
-                   tag == static_cast<int32_t>(PortalTag::Door))
+        const bool as_is = source == PortalSource::GlassPanes
+                               ? scene.material(t).kind == Material::Kind::Glass
+                               : tag == static_cast<int32_t>(PortalTag::Window) ||
+                                     tag == static_cast<int32_t>(PortalTag::Door);
+        if (as_is)
             triangles_.push_back(
                 make_triangle(scene.vertex(t, 0), scene.vertex(t, 1), scene.vertex(t, 2)));
-        else if (tag == static_cast<int32_t>(PortalTag::Opening))
+        else if (source == PortalSource::FaceTags &&
+                 tag == static_cast<int32_t>(PortalTag::Opening))
             openings.push_back(t);
     }
     if (!openings.empty()) add_opening_hulls(scene, openings);
+    if (source == PortalSource::GlassPanes) find_outdoor_sides(scene);
     for (const auto& p : triangles_) total_area_ += p.area;
     if (triangles_.empty()) return;
     group_planes();
@@ -152,6 +153,28 @@ Portals::Portals(const Scene& scene, PortalSource source) {
     rtcAttachGeometry(rtc_scene_.get(), geom);
     rtcReleaseGeometry(geom);
     rtcCommitScene(rtc_scene_.get());
+}
+
+void Portals::find_outdoor_sides(const Scene& scene) {
+    constexpr int kRaysPerSide = 2 * Scene::kPacket;
+    for (std::size_t t = 0; t < triangles_.size(); ++t) {
+        PortalTriangle& p = triangles_[t];
+        const Vec3 centre = (p.a + p.b + p.c) / 3.0;
+        Rng rng(0x51DE, t);  // the same rays every time: the sides do not change between runs
+        int sky[2] = {0, 0};
+        for (int side = 0; side < 2; ++side) {
+            const Frame frame(side == 0 ? p.normal : -p.normal);
+            const Vec3 origin = centre + frame.n * scene.epsilon();
+            for (int k = 0; k < kRaysPerSide; k += Scene::kPacket) {
+                Vec3 directions[Scene::kPacket];
+                double carried[Scene::kPacket];
+                for (Vec3& d : directions) d = frame.to_world(sample_cosine_hemisphere(rng));
+                scene.transmittance_to_sky(origin, directions, Scene::kPacket, carried);
+                for (double c : carried) sky[side] += c > 0;
+            }
+        }
+        p.outdoor_side = sky[0] > sky[1] ? 1 : sky[0] < sky[1] ? -1 : 0;
+    }
 }
 
 void Portals::add_opening_hulls(const Scene& scene, const std::vector<uint32_t>& openings) {

@@ -19,6 +19,9 @@ struct PortalTriangle {
     Vec3 a, b, c, normal;  // unit normal
     double area = 0;
     int plane = 0;  // index into Portals::planes()
+    // The side daylight comes from: +1 the normal's, -1 the other, 0 either (marked portals,
+    // and panes whose two sides see as much sky).
+    int outdoor_side = 0;
 };
 
 // Portal triangles grouped by orientation: sums over |v·n| run over planes, not triangles.
@@ -43,6 +46,7 @@ class Portals {
     Portals& operator=(const Portals&) = delete;
 
     bool empty() const { return triangles_.empty(); }
+    PortalSource source() const { return source_; }
     const std::vector<PortalTriangle>& triangles() const { return triangles_; }
     const std::vector<std::string>& warnings() const { return warnings_; }
     double total_area() const { return total_area_; }
@@ -63,9 +67,13 @@ class Portals {
 
   private:
     void add_opening_hulls(const Scene& scene, const std::vector<uint32_t>& opening_triangles);
+    // Each pane's outdoor side: the one from which more of a fixed set of cosine-distributed
+    // rays reach the sky.
+    void find_outdoor_sides(const Scene& scene);
 
     void group_planes();
 
+    PortalSource source_;
     std::vector<PortalTriangle> triangles_;
     std::vector<PortalPlane> planes_;
     std::vector<std::string> warnings_;

@@ -64,6 +64,20 @@ bool marks_no_portals(const EmissionStrategy& strategy) {
     return !strategy.portals() || strategy.portals()->empty();
 }
 
+// An aimed bounce weighs every pane (PortalBounce): windows are a few dozen triangles, but glass
+// that is not a window (curved glazing, a vase) can be thousands, which would cost more than
+// the aiming saves.
+constexpr std::size_t kMaxAimedGlassTriangles = 256;
+
+// aim_at_glass's targets: none where it is off, the emission has portals, or the glass has too
+// many triangles.
+std::unique_ptr<const Portals> glass_to_aim_at(const Scene& scene, const EmissionStrategy& strategy,
+                                               bool aim) {
+    if (!aim || !marks_no_portals(strategy)) return nullptr;
+    auto panes = std::make_unique<const Portals>(scene, PortalSource::GlassPanes);
+    return panes->triangles().size() > kMaxAimedGlassTriangles ? nullptr : std::move(panes);
+}
+
 }  // namespace
 
 Session::Session(const SceneDesc& scene, std::optional<Camera> camera,
@@ -82,9 +96,7 @@ Session::Session(const SceneDesc& scene, std::optional<Camera> camera,
                       ? std::optional<PathImportance>(std::in_place, scene_.lo(), scene_.hi(),
                                                       PathImportance::Settings{})
                       : std::nullopt),
-      glass_panes_(options_.aim_at_glass && marks_no_portals(*strategy_)
-                       ? std::make_unique<const Portals>(scene_, PortalSource::GlassPanes)
-                       : nullptr),
+      glass_panes_(glass_to_aim_at(scene_, *strategy_, options_.aim_at_glass)),
       tracer_(scene_, receivers_, guide_ ? &*guide_ : nullptr,
               glass_panes_ ? glass_panes_.get() : strategy_->portals()),
       direct_light_(sources_, receivers_, options_.sky_samples),
@@ -99,7 +111,11 @@ Session::Session(const SceneDesc& scene, std::optional<Camera> camera,
     if (sources_.total_flux() <= 0)
         warnings_.push_back("scene has no light: no sky, no sun and no emitting surface");
     if (importance_) tracer_.set_importance(&*importance_);
-    if (glass_panes_) tracer_.portals_are_the_panes();
+    if (options_.aim_at_glass && marks_no_portals(*strategy_) && !glass_panes_)
+        warnings_.push_back("aim_at_glass: the scene's glass has more than " +
+                            std::to_string(kMaxAimedGlassTriangles) +
+                            " triangles; bounces outside are not aimed at it (tag the windows "
+                            "as portals instead)");
     reset_results();
 }
 

@@ -36,9 +36,9 @@ struct SessionOptions {
     bool guiding = false;    // learn where diffuse bounces should go (BounceGuide)
     // Learn which paths to end and which to split (PathImportance), guided or not.
     bool learned_roulette = true;
-    // Where the emission has no portals, a path's first diffuse bounce, if it has crossed no
-    // glass yet, aims in part at the scene's glass panes (PortalBounce), as bounces outside
-    // aim at the portals under `portal`.
+    // Where the emission has no portals, a path's first diffuse bounce, if it has met no glass
+    // yet, aims in part at the scene's glass panes (PortalBounce), as bounces outside aim at
+    // the portals under `portal`.
     bool aim_at_glass = true;
 };
 

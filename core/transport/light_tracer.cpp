@@ -31,7 +31,10 @@ Vec3 reflect(Vec3 d, Vec3 n) {
 LightTracer::LightTracer(const Scene& scene, const Receivers& receivers, const BounceGuide* guide,
                          const Portals* portals)
     : scene_(scene), receivers_(receivers), guide_(guide) {
-    if (portals && !portals->empty()) portal_bounce_.emplace(*portals);
+    if (portals && !portals->empty()) {
+        portal_bounce_.emplace(*portals);
+        portals_are_panes_ = portals->source() == PortalSource::GlassPanes;
+    }
     const Sensors& sensors = receivers_.sensors;
     std::map<std::tuple<double, double, double>, std::vector<std::pair<double, int>>> by_normal;
     for (std::size_t s = 0; s < sensors.size(); ++s) {
@@ -151,7 +154,8 @@ void LightTracer::trace(const EmittedRay& ray, Rng& rng, RayScratch& out,
         Vec3 side = dot(n, ray.direction) > 0 ? n : -n;
         connect_to_sensors(ray.origin, side, ray.flux / kPi, out);
     }
-    // Daylight that has not crossed a portal yet is outside: its bounces aim at the portals.
+    // Daylight that has not crossed a portal yet is outside: its bounces (with panes for
+    // portals, its first) aim at the portals.
     const bool outside = portal_bounce_ && ray.source != Source::Surface;
     std::vector<Path> pending;  // allocates only when a path splits
     // First come, first served: the path followed first, and its latest copies, may use it all.
@@ -178,11 +182,7 @@ void LightTracer::follow(Path p, Rng& rng, RayScratch& out, const Hit* first_hit
         out.count_traced();
         if (!hit.found) return;
         const Material& m = scene_.material(hit.triangle);
-        // A pane that is a portal counts as crossed when it is reached.
-        if (p.outside && (portals_are_panes_
-                              ? m.kind == Material::Kind::Glass
-                              : portal_bounce_->crosses(p.origin, p.dir, hit.t + scene_.epsilon())))
-            p.outside = false;
+        if (p.outside && crosses_portal(p, hit, m)) p.outside = false;
         if (m.kind == Material::Kind::Glass) {
             // Specular: reflect or pass straight through, chosen in proportion, absorbing the rest.
             GlassResponse g = thin_glass(dot(p.dir, hit.normal), m.ior, m.transmissivity);
@@ -226,6 +226,12 @@ void LightTracer::follow(Path p, Rng& rng, RayScratch& out, const Hit* first_hit
         }
         if (!bounce(x, side, p, rng, out)) return;
     }
+}
+
+bool LightTracer::crosses_portal(const Path& p, const Hit& hit, const Material& m) const {
+    // Meeting a pane is crossing it, reflected or not; a marked pane counts once reached.
+    if (portals_are_panes_) return m.kind == Material::Kind::Glass;
+    return portal_bounce_->crosses(p.origin, p.dir, hit.t + scene_.epsilon());
 }
 
 LightTracer::Fate LightTracer::fate(const Path& p, Rgb reflected, uint32_t slot, bool reached,

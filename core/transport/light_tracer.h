@@ -19,8 +19,12 @@ namespace fenestra {
 class LightTracer {
   public:
     // Given portals, the bounces of daylight that has not yet crossed one are aimed at them in
-    // part (PortalBounce). The others draw their directions from the guide when there is one,
-    // else cosine-weighted.
+    // part (PortalBounce). Portals that are the scene's glass panes (PortalSource::GlassPanes,
+    // an unmarked scene) are crossed where a path meets glass, with no query of their own, and
+    // only a path's first diffuse bounce aims at them: the panes need not be all the openings,
+    // and daylight that came in by an unglazed door has met none, so aiming its every bounce
+    // sent it back out. The other bounces draw their directions from the guide when there is
+    // one, else cosine-weighted.
     LightTracer(const Scene& scene, const Receivers& receivers, const BounceGuide* guide = nullptr,
                 const Portals* portals = nullptr);
     // The first hits of n emitted rays, traced as Embree packets (a batch's rays share a
@@ -37,11 +41,6 @@ class LightTracer {
     // With a learned path importance, a vertex whose slot has learned plays roulette or splits
     // as it says (PathImportance) instead of against the emitted flux and the split flux.
     void set_importance(const PathImportance* importance) { importance_ = importance; }
-    // The portals are the scene's glass panes (an unmarked scene): a path crosses one where it
-    // meets glass, with no query of its own, and only its first diffuse bounce aims, since the
-    // panes need not be all the openings: daylight that came in by an unglazed door has
-    // crossed none, and aiming its every bounce sent it back out.
-    void portals_are_the_panes() { portals_are_panes_ = true; }
     // At most this many paths per emitted ray, counting every copy split off on the way: a
     // bound on its work. Bounding only the copies waiting at a time let copies split again
     // without end (docs/PERFORMANCE.md, session 21).
@@ -73,6 +72,8 @@ class LightTracer {
         int copies;
     };
     Fate fate(const Path& p, Rgb reflected, uint32_t slot, bool reached, int room) const;
+    // Whether p's segment to `hit` (on material m) crosses a portal.
+    bool crosses_portal(const Path& p, const Hit& hit, const Material& m) const;
     // Draws p's direction out of x (portals, guide or cosine) and weighs its flux; false when
     // the path ends there.
     bool bounce(Vec3 x, Vec3 side, Path& p, Rng& rng, RayScratch& out) const;
@@ -88,7 +89,7 @@ class LightTracer {
     const Receivers& receivers_;
     const BounceGuide* guide_;
     std::optional<PortalBounce> portal_bounce_;
-    bool portals_are_panes_ = false;
+    bool portals_are_panes_ = false;  // PortalSource::GlassPanes
     double split_flux_ = 0;
     const PathImportance* importance_ = nullptr;
     // Sensors that share a normal n, by increasing n·p. A point x is in front of those with

@@ -48,6 +48,7 @@ PortalBounce::PortalBounce(const Portals& portals) : portals_(portals) {
         for (Vec3 corner : {t.a, t.b, t.c})
             r2 = std::max(r2, dot(corner - centre, corner - centre));
         bound_radius2_.push_back(r2 * (1 + 1e-6));
+        outdoor_side_.push_back(t.outdoor_side);
     }
 }
 
@@ -58,10 +59,11 @@ double PortalBounce::choice_weights(Vec3 x, Vec3 side, std::vector<double>& weig
         const double dx = centre_x_[k] - x.x, dy = centre_y_[k] - x.y, dz = centre_z_[k] - x.z;
         const double d2 = dx * dx + dy * dy + dz * dz;
         const double facing = side.x * dx + side.y * dy + side.z * dz;
-        const double w = area_[k] *
-                         std::abs(normal_x_[k] * dx + normal_y_[k] * dy + normal_z_[k] * dz) /
-                         (d2 * std::sqrt(d2));
-        weights[k] = facing > 0 ? w : 0.0;
+        const double along_normal = normal_x_[k] * dx + normal_y_[k] * dy + normal_z_[k] * dz;
+        const double w = area_[k] * std::abs(along_normal) / (d2 * std::sqrt(d2));
+        // x is on the outdoor side where the normal, signed by it, points back at x.
+        const bool outdoors = outdoor_side_[k] * along_normal <= 0;
+        weights[k] = facing > 0 && outdoors ? w : 0.0;
     }
     double total = 0;
     for (double w : weights) total += w;

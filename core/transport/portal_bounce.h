@@ -39,10 +39,10 @@ class PortalBounce {
 
   private:
     // Every triangle's choice weight seen from x, its approximate solid angle (0 behind the
-    // surface or edge-on), into `weights`; returns their sum. Once per bounce, in one loop over
-    // arrays of the triangles' centres, normals and areas whose iterations are independent, so
-    // their square roots and divisions overlap: computed per triangle three times per bounce,
-    // the weights were a seventh of `portal+adaptive`'s time on the tagged house.
+    // surface, edge-on, or seen from its indoor side), into `weights`; returns their sum. Once per
+    // bounce, in one loop over arrays of the triangles' centres, normals and areas whose iterations
+    // are independent, so their square roots and divisions overlap: computed per triangle three
+    // times per bounce, the weights were a seventh of `portal+adaptive`'s time on the tagged house.
     double choice_weights(Vec3 x, Vec3 side, std::vector<double>& weights) const;
     double portal_pdf(Vec3 x, Vec3 direction, const std::vector<double>& weights,
                       double total) const;
@@ -53,6 +53,7 @@ class PortalBounce {
     const Portals& portals_;
     std::vector<double> centre_x_, centre_y_, centre_z_, normal_x_, normal_y_, normal_z_, area_;
     std::vector<double> bound_radius2_;  // squared radius of a sphere about the centre holding it
+    std::vector<double> outdoor_side_;   // PortalTriangle::outdoor_side
 };
 
 }  // namespace fenestra

@@ -47,7 +47,7 @@ class FenestraRenderSettings(bpy.types.PropertyGroup):
                     "that do). Unbiased; converges faster on most interiors")
     aim_at_glass: BoolProperty(
         name="Aim at Glass", default=True,
-        description="Where no portals are marked (uniform, adaptive), aim half of the "
+        description="Where no portals are marked (uniform, adaptive), aim half of the first "
                     "bounces outside (off the ground, the facades) at the window glass, so "
                     "light reflected into the windows converges sooner. Unbiased")
     seed: IntProperty(name="Seed", min=0, default=0,

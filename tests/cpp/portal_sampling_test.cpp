@@ -27,6 +27,7 @@
 #include "scene/scene_desc.h"
 #include "sky/sky.h"
 #include "sky/sun.h"
+#include "transport/portal_bounce.h"
 
 namespace fenestra {
 namespace {
@@ -1207,23 +1208,81 @@ TEST(PortalSampling, CrossingsListEveryTriangleOnTheLine) {
 }
 
 // With no marking, the glass panes are the windows (Session's aim_at_glass): every glass
-// triangle, tagged or not, and nothing else; the face tags alone pick the marked faces.
-TEST(PortalHulls, GlassPanesAreTheWindowsWithoutTags) {
+// triangle, tagged or not, and nothing else (no opening hulls); the face tags alone pick the
+// marked faces.
+TEST(PortalSources, GlassPanesAreTheWindowsWithoutTags) {
     SceneDesc desc;
     add_rect(desc, {"pane", {0, 0, 1}, {1.2, 0, 0}, {0, 0, 1.5}, PortalTag::None},
              Material::glass(1.52, 0.96));
+    add_rect(desc, {"tagged_pane", {6, 0, 1}, {1, 0, 0}, {0, 0, 1}, PortalTag::Window},
+             Material::glass(1.52, 0.96));
     add_rect(desc, {"door", {3, 0, 0}, {0.9, 0, 0}, {0, 0, 2.1}, PortalTag::Door},
              Material::diffuse(Rgb(0.5)));
+    for (Rect r : tunnel(9, 10, 0, 0.3, 1, 2)) {
+        r.tag = PortalTag::Opening;
+        add_rect(desc, r, Material::diffuse(Rgb(0.5)));
+    }
     add_rect(desc, {"wall", {0, 1, 0}, {5, 0, 0}, {0, 0, 3}, PortalTag::None},
              Material::diffuse(Rgb(0.5)));
     const Scene scene(desc);
     const Portals glass(scene, PortalSource::GlassPanes), tags(scene);
-    EXPECT_EQ(glass.triangles().size(), 2u);
-    EXPECT_NEAR(glass.total_area(), 1.2 * 1.5, 1e-6);
+    EXPECT_EQ(glass.source(), PortalSource::GlassPanes);
+    EXPECT_EQ(glass.triangles().size(), 4u);
+    EXPECT_NEAR(glass.total_area(), 1.2 * 1.5 + 1.0, 1e-6);
     EXPECT_EQ(glass.crossings({0.6, -1, 1.7}, {0, 1, 0}), 1);
     EXPECT_EQ(glass.crossings({3.4, -1, 1.0}, {0, 1, 0}), 0) << "the door is no pane";
-    EXPECT_EQ(tags.triangles().size(), 2u);
-    EXPECT_NEAR(tags.total_area(), 0.9 * 2.1, 1e-6);
+    EXPECT_EQ(glass.crossings({9.5, -1, 1.5}, {0, 1, 0}), 0) << "nor the opening";
+    EXPECT_EQ(tags.source(), PortalSource::FaceTags);
+    EXPECT_NEAR(tags.total_area(), 1.0 + 0.9 * 2.1 + 2 * (1 * 0.3 + 1 * 1 + 0.3 * 1), 1e-6);
+}
+
+// A pane's outdoor side is the one that sees the sky: in the wall of a closed room, the side
+// away from it, whichever way the pane's normal points; a pane out in the open sees as much
+// sky either way. PortalBounce aims at a pane from its outdoor side only.
+TEST(PortalSources, PanesAimFromTheirOutdoorSide) {
+    for (bool flipped : {false, true}) {
+        SceneDesc desc;
+        // A 4 x 4 x 3 m room, x, y in [0, 4]; the south wall (y = 0) has a 2 x 1.5 m hole.
+        for (Rect r : std::vector<Rect>{{"floor", {0, 0, 0}, {4, 0, 0}, {0, 4, 0}},
+                                        {"ceiling", {0, 0, 3}, {4, 0, 0}, {0, 4, 0}},
+                                        {"north", {0, 4, 0}, {4, 0, 0}, {0, 0, 3}},
+                                        {"west", {0, 0, 0}, {0, 4, 0}, {0, 0, 3}},
+                                        {"east", {4, 0, 0}, {0, 4, 0}, {0, 0, 3}},
+                                        {"south_low", {0, 0, 0}, {4, 0, 0}, {0, 0, 1}},
+                                        {"south_high", {0, 0, 2.5}, {4, 0, 0}, {0, 0, 0.5}},
+                                        {"south_w", {0, 0, 1}, {1, 0, 0}, {0, 0, 1.5}},
+                                        {"south_e", {3, 0, 1}, {1, 0, 0}, {0, 0, 1.5}}}) {
+            r.tag = PortalTag::None;
+            add_rect(desc, r, Material::diffuse(Rgb(0.5)));
+        }
+        Rect pane{"pane", {1, 0, 1}, {2, 0, 0}, {0, 0, 1.5}, PortalTag::None};
+        if (flipped) pane = {"pane", {1, 0, 1}, {0, 0, 1.5}, {2, 0, 0}, PortalTag::None};
+        add_rect(desc, pane, Material::glass(1.52, 0.96));
+        add_rect(desc, {"free_pane", {100, 100, 1}, {1, 0, 0}, {0, 0, 1}, PortalTag::None},
+                 Material::glass(1.52, 0.96));
+        const Scene scene(desc);
+        const Portals panes(scene, PortalSource::GlassPanes);
+        ASSERT_EQ(panes.triangles().size(), 4u);
+        for (int k = 0; k < 2; ++k) {
+            const PortalTriangle& t = panes.triangles()[k];
+            EXPECT_EQ(t.outdoor_side, t.normal.y < 0 ? 1 : -1) << "flipped " << flipped;
+            EXPECT_EQ(panes.triangles()[k + 2].outdoor_side, 0);
+        }
+        // From the ground outside, the pane is a target; from the floor inside, only the
+        // pane out in the open is.
+        const PortalBounce bounce(panes);
+        const Vec3 up{0, 0, 1};
+        const Vec3 outside{2, -3, 0.01}, inside{2, 2, 0.01};
+        EXPECT_GT(bounce.pdf(outside, up, normalize(Vec3{2, 0, 1.7} - outside)),
+                  2 * std::max(0.0, dot(normalize(Vec3{2, 0, 1.7} - outside), up)) / kPi);
+        const Vec3 to_pane = normalize(Vec3{2, 0, 1.7} - inside);
+        const Vec3 to_free = normalize(Vec3{100.5, 100, 1.5} - inside);
+        EXPECT_DOUBLE_EQ(bounce.pdf(inside, up, to_pane),
+                         (1 - PortalBounce::kPortalShare) * dot(to_pane, up) / kPi +
+                             PortalBounce::kPortalShare * 0.0)
+            << "the pane seen from indoors is no target";
+        EXPECT_GT(bounce.pdf(inside, up, to_free), dot(to_free, up) / kPi);
+    }
 }
 
 }  // namespace

@@ -29,7 +29,7 @@ def test_render_writes_images_sensors_and_the_convergence_log(tmp_path, capsys):
         assert [int(r["pass"]) for r in csv.DictReader(f)] == [1, 2, 3, 4]
     out = capsys.readouterr().out
     assert "4 passes" in out and "cells guiding bounces" in out, out
-    assert "bounces outside aimed at 2 glass triangles" in out, out
+    assert "first bounces outside aimed at 2 glass triangles" in out, out
 
 
 def test_portal_adaptive_reports_its_share_from_adaptive(tmp_path, capsys):
