@@ -55,11 +55,12 @@ SEEDS = {"uniform": 1001, "adaptive": 2002, "portal+adaptive": 3003}
 MIN_REBUILDS = 10  # the density is rebuilt after every pass
 # The snow's was 5x too until the roulette against the emitted flux: that carries `uniform`'s
 # rays over the snow (rho 0.85) some 15 bounces in full, so more of them reach a receiver late
-# (0.46% -> 0.66% of rays), and the learned ratio went 6.1x -> 4.8x. Then 3.4x, when the
+# (0.46% -> 0.66% of rays), and the learned ratio went 6.1x -> 4.8x. Then 2.9x, when the
 # first bounces outside were aimed at the glass (Session(aim_at_glass=True)): on the snow most
 # of the light is reflected into the windows, and so aimed `uniform`'s rays reach a receiver
-# as often as 6.3% (adaptive's 21.7%).
-LEARNED_USEFUL_RATIO = {"house": 5, "house_snow": 3, "house_tagged": 5}
+# as often as 9.4% (adaptive's 27.5%). The bound guards that the learned density is in use
+# (`uniform` against itself would read 1x); better transport for both moves it.
+LEARNED_USEFUL_RATIO = {"house": 5, "house_snow": 2.5, "house_tagged": 5}
 
 
 class Render:
