@@ -74,8 +74,12 @@ constexpr std::size_t kMaxAimedGlassTriangles = 256;
 std::unique_ptr<const Portals> glass_to_aim_at(const Scene& scene, const EmissionStrategy& strategy,
                                                bool aim) {
     if (!aim || !marks_no_portals(strategy)) return nullptr;
-    auto panes = std::make_unique<const Portals>(scene, PortalSource::GlassPanes);
-    return panes->triangles().size() > kMaxAimedGlassTriangles ? nullptr : std::move(panes);
+    // Counted first: too much glass is not worth the panes' outdoor-side rays at start-up.
+    std::size_t glass = 0;
+    for (uint32_t t = 0; t < scene.triangle_count(); ++t)
+        glass += scene.material(t).kind == Material::Kind::Glass;
+    if (glass > kMaxAimedGlassTriangles) return nullptr;
+    return std::make_unique<const Portals>(scene, PortalSource::GlassPanes);
 }
 
 }  // namespace
