@@ -35,6 +35,9 @@ SCENES = {
 }
 # Without aiming bounces outside at the glass (Session(aim_at_glass=False)), on the houses.
 UNAIMED = {"house": ["adaptive"], "house_far_ground": ["uniform", "adaptive"]}
+# The same house with no face tagged, where the glass panes stand in for the portals.
+UNTAGGED = {"house": "scenes/house/house.fenestra.json",
+            "house_far_ground": "bench/results/house_far_ground_untagged.fenestra.json"}
 
 
 def house_far_ground() -> None:
@@ -42,8 +45,9 @@ def house_far_ground() -> None:
     sys.path.insert(0, str(ROOT / "scenes" / "house"))
     import make_house
     RESULTS.mkdir(parents=True, exist_ok=True)
-    make_house.build(tagged=True, ground=make_house.FAR_GROUND).save(
-        str(ROOT / SCENES["house_far_ground"][0]))
+    for tagged, file in ((True, SCENES["house_far_ground"][0]),
+                         (False, UNTAGGED["house_far_ground"])):
+        make_house.build(tagged=tagged, ground=make_house.FAR_GROUND).save(str(ROOT / file))
 
 
 def learn_seconds(file: str, emission: str, seconds: float) -> float:
@@ -99,6 +103,9 @@ def main() -> None:
                  if "adaptive" in e]
         rows += [Strategy(f"{e}, cosine bounces outside", path, e, aim_at_glass=False)
                  for e in UNAIMED.get(name, [])]
+        if name in UNTAGGED:
+            rows.append(Strategy("portal+adaptive, untagged (the glass as portals)",
+                                 str(ROOT / UNTAGGED[name]), "portal+adaptive"))
         # The article's baseline: no optimization, paths ended by the fixed roulette.
         rows.append(Strategy("uniform, fixed roulette", path, "uniform", learned_roulette=False))
         runs = compare(rows, ref, args.seconds, args.step, camera_only=True, seeds=args.seeds)

@@ -9,9 +9,12 @@
 namespace fenestra {
 
 // The strategy DESIGN.md names `name`; `defensive` is the fraction of rays emitted by
-// `uniform` (unset: the strategy's default). Throws std::invalid_argument for unknown names.
+// `uniform` (unset: the strategy's default); `glass_when_unmarked` lets the portal strategies
+// emit through the glass panes of a scene without portal faces. Throws std::invalid_argument
+// for unknown names.
 std::unique_ptr<EmissionStrategy> make_emission(const std::string& name,
                                                 const LightSources& sources,
-                                                std::optional<double> defensive);
+                                                std::optional<double> defensive,
+                                                bool glass_when_unmarked);
 
 }  // namespace fenestra

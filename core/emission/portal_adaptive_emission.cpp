@@ -25,9 +25,10 @@ LearnedDensity::Settings settings_for(std::size_t bins) {
 
 }  // namespace
 
-PortalAdaptiveEmission::PortalAdaptiveEmission(const LightSources& sources, double defensive)
+PortalAdaptiveEmission::PortalAdaptiveEmission(const LightSources& sources, double defensive,
+                                               bool glass_when_unmarked)
     : sources_(sources),
-      portal_(sources, PortalEmission::kDefaultDefensive),
+      portal_(sources, PortalEmission::kDefaultDefensive, glass_when_unmarked),
       defensive_(defensive),
       triangles_(portal_.portals()->triangles().size()),
       regions_(sources, AdaptiveEmission::kThetaRegions, AdaptiveEmission::kPhiRegions) {
@@ -214,8 +215,8 @@ void PortalAdaptiveEmission::end_pass() {
 std::vector<std::string> PortalAdaptiveEmission::warnings() const {
     if (portal_.portals()->empty())
         return {
-            "emission 'portal+adaptive': the scene has no portal faces; learning over the "
-            "whole scene ('adaptive') instead"};
+            "emission 'portal+adaptive': the scene has no portal faces (and no glass panes "
+            "standing in for them); learning over the whole scene ('adaptive') instead"};
     return portal_.warnings();
 }
 

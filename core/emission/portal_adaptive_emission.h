@@ -11,7 +11,8 @@
 // `adaptive` instead of being left to a few `uniform` rays with large weights. Each learned
 // part learns from every ray, weighted by the probability that it drew the ray, so that a
 // cell's rays count in expectation as many as the part's own draws there and its mean is, in
-// expectation, the one its own rays give. Without portal faces it is `adaptive`.
+// expectation, the one its own rays give. Without portals (no portal faces, and no glass panes
+// standing in for them) it is `adaptive`.
 #include <memory>
 
 #include "emission/adaptive_emission.h"
@@ -43,7 +44,9 @@ class PortalAdaptiveEmission : public EmissionStrategy {
     // on the tagged house (one thread, shares of a tenth and nine tenths).
     static constexpr double kDrawCost = 10;
 
-    PortalAdaptiveEmission(const LightSources& sources, double defensive);
+    // glass_when_unmarked: as for PortalEmission.
+    PortalAdaptiveEmission(const LightSources& sources, double defensive,
+                           bool glass_when_unmarked = false);
     std::string name() const override { return "portal+adaptive"; }
     EmittedRay sample(Rng& rng) const override;
     double density(const EmittedRay& ray) const override;

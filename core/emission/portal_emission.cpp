@@ -1,15 +1,34 @@
 #include "emission/portal_emission.h"
 
 #include <algorithm>
+#include <string>
 
 #include "emission/portal_sky_flux.h"
 #include "math/sampling.h"
 
 namespace fenestra {
+namespace {
 
-PortalEmission::PortalEmission(const LightSources& sources, double defensive)
-    : sources_(sources), uniform_(sources), portals_(sources.scene()), defensive_(defensive) {
+PortalSource source_of_portals(const Scene& scene, bool glass_when_unmarked) {
+    return glass_when_unmarked && !has_portal_faces(scene) && glass_can_be_portals(scene)
+               ? PortalSource::GlassPanes
+               : PortalSource::FaceTags;
+}
+
+}  // namespace
+
+PortalEmission::PortalEmission(const LightSources& sources, double defensive,
+                               bool glass_when_unmarked)
+    : sources_(sources),
+      uniform_(sources),
+      portals_(sources.scene(), source_of_portals(sources.scene(), glass_when_unmarked)),
+      defensive_(defensive) {
     warnings_ = portals_.warnings();
+    if (!portals_.empty() && portals_.source() == PortalSource::GlassPanes)
+        warnings_.push_back(
+            "the scene has no portal faces (tags 1 window, 2 door, 3 opening); its " +
+            std::to_string(portals_.triangles().size()) +
+            " glass triangles stand in for them (aim_at_glass)");
     if (portals_.empty()) {
         use_uniform_only_ = true;
         warnings_.push_back(

@@ -6,6 +6,7 @@
 // rejection with probability 1 - 1/N (density 5). Every proposal counts as an emitted ray, so
 // rejections cost rays, never bias. A fraction `defensive` of rays is emitted by `uniform`
 // and every ray is weighted by the mixture density, so a wrong marking costs speed, not light.
+// A scene that marks nothing can have its glass panes stand in for the portals.
 #include <memory>
 #include <vector>
 
@@ -20,7 +21,9 @@ class PortalEmission : public EmissionStrategy {
   public:
     static constexpr double kDefaultDefensive = 0.1;
 
-    PortalEmission(const LightSources& sources, double defensive);
+    // glass_when_unmarked: with no portal faces, emit through the glass panes
+    // (PortalSource::GlassPanes) where glass_can_be_portals.
+    PortalEmission(const LightSources& sources, double defensive, bool glass_when_unmarked = false);
     std::string name() const override { return "portal"; }
     EmittedRay sample(Rng& rng) const override;
     // Without portals this is `uniform`, batches included (the same rays for the same seed).

@@ -108,6 +108,19 @@ void collect_hit(const RTCFilterFunctionNArguments* args) {
 
 }  // namespace
 
+bool has_portal_faces(const Scene& scene) {
+    for (uint32_t t = 0; t < scene.triangle_count(); ++t)
+        if (scene.portal_tag(t) != static_cast<int32_t>(PortalTag::None)) return true;
+    return false;
+}
+
+bool glass_can_be_portals(const Scene& scene) {
+    std::size_t glass = 0;
+    for (uint32_t t = 0; t < scene.triangle_count(); ++t)
+        glass += scene.material(t).kind == Material::Kind::Glass;
+    return glass <= kMaxGlassPanes;
+}
+
 Portals::Portals(const Scene& scene, PortalSource source) : source_(source) {
     std::vector<uint32_t> openings;
     for (uint32_t t = 0; t < scene.triangle_count(); ++t) {

@@ -2,7 +2,7 @@
 // The openings light is sent through (Algorithm 1 of METHOD.md): window and door faces as they
 // are, and each connected group of opening faces replaced by the triangles of its convex hull.
 // Or, with no marking at all, the scene's glass panes as windows (PortalSource::GlassPanes):
-// what outdoor bounces aim at when the emission has no portals.
+// what the portal strategies emit through, and outdoor bounces aim at, when nothing is marked.
 #include <embree3/rtcore.h>
 
 #include <memory>
@@ -38,6 +38,15 @@ struct PortalCrossing {
 };
 
 enum class PortalSource { FaceTags, GlassPanes };
+
+// Glass of more triangles than this is not taken for windows (curved glazing, a vase): an
+// aimed bounce weighs every pane, which would cost more than the aiming saves.
+inline constexpr std::size_t kMaxGlassPanes = 256;
+
+// Whether any face is tagged window, door or opening.
+bool has_portal_faces(const Scene& scene);
+// Whether the scene's glass is few enough triangles (kMaxGlassPanes) to stand in for portals.
+bool glass_can_be_portals(const Scene& scene);
 
 class Portals {
   public:

@@ -59,26 +59,16 @@ int arena_threads(int threads) {
 
 using Clock = std::chrono::steady_clock;
 
-// `portal+adaptive` on a scene without portal faces is `adaptive`, and aims as it does.
+// `portal+adaptive` on a scene without portals is `adaptive`, and aims as it does.
 bool marks_no_portals(const EmissionStrategy& strategy) {
     return !strategy.portals() || strategy.portals()->empty();
 }
 
-// An aimed bounce weighs every pane (PortalBounce): windows are a few dozen triangles, but glass
-// that is not a window (curved glazing, a vase) can be thousands, which would cost more than
-// the aiming saves.
-constexpr std::size_t kMaxAimedGlassTriangles = 256;
-
-// aim_at_glass's targets: none where it is off, the emission has portals, or the glass has too
-// many triangles.
+// aim_at_glass's targets for emission without portals: none where it is off or the glass has
+// too many triangles (checked first: it is not worth the panes' outdoor-side rays at start-up).
 std::unique_ptr<const Portals> glass_to_aim_at(const Scene& scene, const EmissionStrategy& strategy,
                                                bool aim) {
-    if (!aim || !marks_no_portals(strategy)) return nullptr;
-    // Counted first: too much glass is not worth the panes' outdoor-side rays at start-up.
-    std::size_t glass = 0;
-    for (uint32_t t = 0; t < scene.triangle_count(); ++t)
-        glass += scene.material(t).kind == Material::Kind::Glass;
-    if (glass > kMaxAimedGlassTriangles) return nullptr;
+    if (!aim || !marks_no_portals(strategy) || !glass_can_be_portals(scene)) return nullptr;
     return std::make_unique<const Portals>(scene, PortalSource::GlassPanes);
 }
 
@@ -92,7 +82,8 @@ Session::Session(const SceneDesc& scene, std::optional<Camera> camera,
       receivers_(make_receivers(scene_, camera ? camera : desc_.camera,
                                 sensors ? sensors : desc_.sensors)),
       sources_(scene_, desc_.sky, desc_.sun),
-      strategy_(make_emission(options_.emission, sources_, options_.defensive)),
+      strategy_(
+          make_emission(options_.emission, sources_, options_.defensive, options_.aim_at_glass)),
       guide_(options_.guiding ? std::optional<BounceGuide>(std::in_place, scene_.lo(), scene_.hi(),
                                                            BounceGuide::Settings{})
                               : std::nullopt),
@@ -101,8 +92,7 @@ Session::Session(const SceneDesc& scene, std::optional<Camera> camera,
                                                       PathImportance::Settings{})
                       : std::nullopt),
       glass_panes_(glass_to_aim_at(scene_, *strategy_, options_.aim_at_glass)),
-      tracer_(scene_, receivers_, guide_ ? &*guide_ : nullptr,
-              glass_panes_ ? glass_panes_.get() : strategy_->portals()),
+      tracer_(scene_, receivers_, guide_ ? &*guide_ : nullptr, aimed_at()),
       direct_light_(sources_, receivers_, options_.sky_samples),
       arena_(arena_threads(options_.threads)),
       feedback_weights_(receivers_.pixel_count(), receivers_.sensors.size()) {
@@ -117,8 +107,8 @@ Session::Session(const SceneDesc& scene, std::optional<Camera> camera,
     if (importance_) tracer_.set_importance(&*importance_);
     if (options_.aim_at_glass && marks_no_portals(*strategy_) && !glass_panes_)
         warnings_.push_back("aim_at_glass: the scene's glass has more than " +
-                            std::to_string(kMaxAimedGlassTriangles) +
-                            " triangles; bounces outside are not aimed at it (tag the windows "
+                            std::to_string(kMaxGlassPanes) +
+                            " triangles; it does not stand in for portals (tag the windows "
                             "as portals instead)");
     reset_results();
 }
@@ -518,9 +508,10 @@ SessionStats Session::stats() const {
                                                                   importance_->slots_learned()},
                                    {"roulette_memory_bytes", importance_->memory_bytes()}})
             s.emission_state.emplace_back(name, value);
-    if (glass_panes_ && !glass_panes_->empty())
+    if (const Portals* aimed = aimed_at();
+        aimed && aimed->source() == PortalSource::GlassPanes && !aimed->empty())
         s.emission_state.emplace_back("glass_triangles_aimed_at",
-                                      static_cast<double>(glass_panes_->triangles().size()));
+                                      static_cast<double>(aimed->triangles().size()));
     return s;
 }
 

@@ -36,9 +36,10 @@ struct SessionOptions {
     bool guiding = false;    // learn where diffuse bounces should go (BounceGuide)
     // Learn which paths to end and which to split (PathImportance), guided or not.
     bool learned_roulette = true;
-    // Where the emission has no portals, a path's first diffuse bounce, if it has met no glass
-    // yet, aims in part at the scene's glass panes (PortalBounce), as bounces outside aim at
-    // the portals under `portal`.
+    // Where no face is tagged a portal, the scene's glass panes stand in for the portals: the
+    // portal strategies emit through them, and under every strategy a path's first diffuse
+    // bounce, if it has met no glass yet, aims in part at them (PortalBounce), as bounces
+    // outside aim at marked portals.
     bool aim_at_glass = true;
 };
 
@@ -87,6 +88,10 @@ class Session {
     void record_rays(std::vector<std::vector<RayRecord>>* log);
 
   private:
+    // What bounces outside aim at: the glass panes or the emission's portals; null for none.
+    const Portals* aimed_at() const {
+        return glass_panes_ ? glass_panes_.get() : strategy_->portals();
+    }
     bool run_pass(const std::function<bool()>& stop);
     // Empty sums and chunks sized for the current receivers.
     void reset_results();
@@ -109,7 +114,8 @@ class Session {
     std::unique_ptr<EmissionStrategy> strategy_;
     std::optional<BounceGuide> guide_;
     std::optional<PathImportance> importance_;
-    std::unique_ptr<const Portals> glass_panes_;  // aim_at_glass's targets, when in use
+    // aim_at_glass's targets for emission without portals of its own, when in use.
+    std::unique_ptr<const Portals> glass_panes_;
     LightTracer tracer_;
     DirectLight direct_light_;
     tbb::task_arena arena_;

@@ -25,8 +25,9 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--learned-roulette", action=argparse.BooleanOptionalAction, default=True,
                    help="learn which paths to end and which to split (default: on)")
     r.add_argument("--aim-at-glass", action=argparse.BooleanOptionalAction, default=True,
-                   help="with no portals marked, aim the first bounces outside at the glass "
-                        "panes (default: on)")
+                   help="with no portals marked, let the glass panes stand in for them: the "
+                        "first bounces outside aim at them, and the portal strategies emit "
+                        "through them (default: on)")
     r.add_argument("--seconds", type=float, default=None, help="time budget")
     r.add_argument("--passes", type=int, default=None, help="pass budget")
     r.add_argument("--seed", type=int, default=0)
@@ -106,7 +107,7 @@ def render(args: argparse.Namespace) -> int:
           + (f", {guide:.0f} cells guiding bounces" if guide is not None else "")
           + (f", {share:.0%} of rays from adaptive" if share is not None else "")
           + (f", roulette learned in {roulette:.0f} slots" if roulette is not None else "")
-          + (f", first bounces outside aimed at {glass:.0f} glass triangles"
+          + (f", {glass:.0f} glass triangles standing in for portals"
              if glass is not None else "")
           + f"; mean luminance {mean:.4g} ± {err:.2g} cd/m² -> {out}/")
     return 0

@@ -47,9 +47,10 @@ class FenestraRenderSettings(bpy.types.PropertyGroup):
                     "that do). Unbiased; converges faster on most interiors")
     aim_at_glass: BoolProperty(
         name="Aim at Glass", default=True,
-        description="Where no portals are marked (uniform, adaptive), aim half of the first "
-                    "bounces outside (off the ground, the facades) at the window glass, so "
-                    "light reflected into the windows converges sooner. Unbiased")
+        description="Where no faces are marked as portals, let the window glass stand in "
+                    "for them: half of the first bounces outside (off the ground, the "
+                    "facades) aim at it, and Portal emission sends its rays through it. "
+                    "Unbiased")
     seed: IntProperty(name="Seed", min=0, default=0,
                       description="Random seed; same seed and threads give the same image")
     threads: IntProperty(name="Threads", min=0, default=0, description="0: all cores")

@@ -18,7 +18,8 @@ WINDOW = (1.3, 0.9, 3.7, 2.4)        # (u0, v0, u1, v1) on the south wall, metre
 GROUND = 16.0                        # side of the ground square around the room
 
 
-def build() -> fx.Scene:
+def build(tagged: bool = True) -> fx.Scene:
+    """The room; `tagged` tags the window pane 1 (window), else no face is tagged."""
     scene = fx.Scene()
     scene.add_mesh(*rectangle((0, 0, 0), (W, 0, 0), (0, D, 0)), material=fx.Diffuse(0.3),
                    name="floor")
@@ -32,7 +33,7 @@ def build() -> fx.Scene:
         scene.add_mesh(v, t, material=fx.Diffuse(0.6), name=name)
     u0, v0, u1, v1 = WINDOW
     v, t = rectangle((u0, 0, v0), (u1 - u0, 0, 0), (0, 0, v1 - v0))
-    scene.add_mesh(v, t, material=fx.Glass(1.52, 0.96), portal=np.ones(len(t), dtype=np.int32),
+    scene.add_mesh(v, t, material=fx.Glass(1.52, 0.96), portal=np.full(len(t), 1 if tagged else 0, dtype=np.int32),
                    name="window")
     g0 = -(GROUND - W) / 2, -(GROUND - D) / 2
     scene.add_mesh(*rectangle((g0[0], g0[1], 0), (GROUND, 0, 0), (0, GROUND, 0),

@@ -1236,6 +1236,40 @@ TEST(PortalSources, GlassPanesAreTheWindowsWithoutTags) {
     EXPECT_NEAR(tags.total_area(), 1.0 + 0.9 * 2.1 + 2 * (1 * 0.3 + 1 * 1 + 0.3 * 1), 1e-6);
 }
 
+// With glass_when_unmarked, the portal strategies emit through the panes of a scene that tags
+// no face, and of no other: a tagged face, or more glass than windows have, leaves the tags.
+TEST(PortalSources, GlassStandsInForPortalsOnlyWhereNothingIsTagged) {
+    auto portals_of = [](const SceneDesc& desc, bool glass_when_unmarked) {
+        const Scene scene(desc);
+        const LightSources sources(scene, std::nullopt, Sun(35, 200, 80000));
+        const PortalEmission emission(sources, 0.1, glass_when_unmarked);
+        const Portals& p = *emission.portals();
+        return std::make_tuple(has_portal_faces(scene), glass_can_be_portals(scene), p.source(),
+                               p.triangles().size());
+    };
+    SceneDesc desc;
+    add_rect(desc, {"pane", {0, 0, 1}, {1.2, 0, 0}, {0, 0, 1.5}, PortalTag::None},
+             Material::glass(1.52, 0.96));
+    add_rect(desc, {"floor", {-2, -2, 0}, {10, 0, 0}, {0, 10, 0}, PortalTag::None},
+             Material::diffuse(Rgb(0.3)));
+    EXPECT_EQ(portals_of(desc, true),
+              std::make_tuple(false, true, PortalSource::GlassPanes, std::size_t{2}));
+    EXPECT_EQ(portals_of(desc, false),
+              std::make_tuple(false, true, PortalSource::FaceTags, std::size_t{0}));
+
+    SceneDesc glazed = desc;  // 130 more panes: 262 glass triangles
+    for (int i = 0; i < 130; ++i)
+        add_rect(glazed, {"pane", {0.01 * i, 3, 1}, {0.01, 0, 0}, {0, 0, 1}, PortalTag::None},
+                 Material::glass(1.52, 0.96));
+    EXPECT_EQ(portals_of(glazed, true),
+              std::make_tuple(false, false, PortalSource::FaceTags, std::size_t{0}));
+
+    add_rect(desc, {"door", {3, 0, 0}, {0.9, 0, 0}, {0, 0, 2.1}, PortalTag::Door},
+             Material::diffuse(Rgb(0.5)));
+    EXPECT_EQ(portals_of(desc, true),
+              std::make_tuple(true, true, PortalSource::FaceTags, std::size_t{2}));
+}
+
 // A pane's outdoor side is the one that sees the sky: in the wall of a closed room, the side
 // away from it, whichever way the pane's normal points; a pane out in the open sees as much
 // sky either way. PortalBounce aims at a pane from its outdoor side only.

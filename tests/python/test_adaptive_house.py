@@ -6,7 +6,8 @@ the density is rebuilt after every pass.
 - `adaptive` on `house_snow` (ground ρ 0.85: much of the light enters after a reflection from
   the ground, which a density learned from the first passes must not lose);
 - `portal+adaptive` on `house_tagged` (every window tagged), and on `house`, where it has no
-  portal faces, says so and is `adaptive` (bit for bit), so it agrees as `adaptive` does.
+  portal faces and (with aim_at_glass off) no glass standing in for them, says so and is
+  `adaptive` (bit for bit), so it agrees as `adaptive` does.
   Skipped while the core says the strategy is "not available".
 
 Agreement is |a - b| <= 4 hypot(σa, σb), σ from luminance_error() / illuminance_error() (for the
@@ -220,14 +221,16 @@ def test_portal_adaptive_agrees_with_uniform_on_the_tagged_house(scenes, request
 
 
 def test_portal_adaptive_without_portal_faces_warns_and_agrees(scenes, request):
-    """No portal faces: a warning, and `adaptive` itself (the same rays from the same seed,
-    learning and rebuilding alike), so it agrees with `uniform` exactly when `adaptive` does:
-    the full comparison is run on the `adaptive` render."""
+    """No portal faces, and aim_at_glass off: a warning, and `adaptive` itself (the same rays
+    from the same seed, learning and rebuilding alike), so it agrees with `uniform` exactly
+    when `adaptive` does: the full comparison is run on the `adaptive` render."""
     scene = scenes["house"]
     _portal_adaptive_or_skip(scene)
     out = {}
     for emission in ("adaptive", "portal+adaptive"):
-        s = fx.Session(scene, emission=emission, seed=SEEDS["adaptive"], rays_per_pass=1 << 15)
+        # aim_at_glass off: on, the glass would stand in for the portal faces.
+        s = fx.Session(scene, emission=emission, seed=SEEDS["adaptive"], rays_per_pass=1 << 15,
+                       aim_at_glass=False)
         s.run(passes=MIN_REBUILDS + 2)
         out[emission] = s
     pa, ad = out["portal+adaptive"], out["adaptive"]

@@ -1,13 +1,14 @@
-"""Bounces outside aimed at the glass panes (`aim_at_glass=True`, the default, for emission
-that marks no portals): unbiased, and far less noisy where the light enters after a bounce
-outside.
+"""The glass panes standing in for portals (`aim_at_glass=True`, the default): bounces outside
+aimed at them where the emission marks no portals, and the portal strategies emitting through
+them where no face is tagged. Unbiased, and far less noisy.
 
-The scene is the daylit room (one glazed south window, a 16 m ground of ρ 0.2) with the sun in
+The bounces: the daylit room (one glazed south window, a 16 m ground of ρ 0.2) with the sun in
 the north and no sky: no light enters directly, all of it has bounced off the sunlit ground or
-the room's outside first, and a cosine bounce off the ground finds the window rarely.
+the room's outside first, and a cosine bounce off the ground finds the window rarely. The
+emission: the same room untagged, under its own sky and sun.
 Agreement is |a - b| <= 4 hypot(σa, σb) at every sensor and on the region mean, with each σ
-asserted small enough to make that meaningful (≤ 3%); the two sides use different seeds. Pass counts, not seconds: the numbers
-depend only on the seeds and the thread count.
+asserted small enough to make that meaningful (≤ 3%); the two sides use different seeds. Pass
+counts, not seconds: the numbers depend only on the seeds and the thread count.
 """
 import pathlib
 import sys
@@ -37,8 +38,9 @@ def ground_lit_room() -> fx.Scene:
     return scene
 
 
-def render(emission: str, aim: bool, seed: int, passes: int, guiding: bool = False) -> dict:
-    scene = ground_lit_room()
+def render(emission: str, aim: bool, seed: int, passes: int, guiding: bool = False,
+           scene: fx.Scene | None = None) -> dict:
+    scene = scene or ground_lit_room()
     s = fx.Session(scene, emission=emission, seed=seed, rays_per_pass=RAYS_PER_PASS,
                    aim_at_glass=aim, guiding=guiding)
     assert s.run(passes=passes)
@@ -48,7 +50,8 @@ def render(emission: str, aim: bool, seed: int, passes: int, guiding: bool = Fal
     return dict(E=np.asarray(s.illuminance(), dtype=np.float64),
                 sE=np.asarray(s.illuminance_error(), dtype=np.float64),
                 region=lum.mean(), region_sigma=np.sqrt((err ** 2).sum()) / err.size,
-                state=s.stats()["emission_state"], passes=passes)
+                state=s.stats()["emission_state"], warnings=s.stats()["warnings"],
+                useful=s.stats()["useful_fraction"], passes=passes)
 
 
 @pytest.fixture(scope="module")
@@ -61,13 +64,21 @@ def unaimed():
 def test_aimed_bounces_agree_with_cosine_bounces(unaimed, emission, guiding):
     aimed = render(emission, True, 22, AIMED_PASSES, guiding)
     assert aimed["state"]["glass_triangles_aimed_at"] == 2
-    for r in (aimed, unaimed):
+    assert_agree(aimed, unaimed)
+
+
+def assert_agree(a: dict, b: dict) -> None:
+    for r in (a, b):
         assert np.all(r["sE"] <= MAX_REL_SIGMA * r["E"]), r["sE"] / r["E"]
         assert r["region_sigma"] <= MAX_REL_SIGMA * r["region"]
-    tol = 4 * np.hypot(aimed["sE"], unaimed["sE"])
-    assert np.all(np.abs(aimed["E"] - unaimed["E"]) <= tol), (aimed["E"], unaimed["E"], tol)
-    assert abs(aimed["region"] - unaimed["region"]) <= 4 * np.hypot(
-        aimed["region_sigma"], unaimed["region_sigma"])
+    tol = 4 * np.hypot(a["sE"], b["sE"])
+    assert np.all(np.abs(a["E"] - b["E"]) <= tol), (a["E"], b["E"], tol)
+    assert abs(a["region"] - b["region"]) <= 4 * np.hypot(a["region_sigma"], b["region_sigma"])
+
+
+def per_ray(r: dict, sigma: str, value: str):
+    """Relative variance times the rays that made it."""
+    return (r[sigma] / r[value]) ** 2 * r["passes"]
 
 
 def test_aimed_bounces_lower_the_error_at_equal_rays(unaimed):
@@ -76,10 +87,6 @@ def test_aimed_bounces_lower_the_error_at_equal_rays(unaimed):
     variance is heavy-tailed (ground light found by rare cosine bounces), so a sensor's
     ratio is itself uncertain: the bound is on their mean, each sensor's above 2."""
     aimed = render("uniform", True, 33, AIMED_PASSES)
-
-    def per_ray(r, sigma, value):  # relative variance times the rays that made it
-        return (r[sigma] / r[value]) ** 2 * r["passes"]
-
     ratio = per_ray(unaimed, "sE", "E") / per_ray(aimed, "sE", "E")
     assert ratio.mean() >= 4 and np.all(ratio >= 2), ratio
     assert per_ray(unaimed, "region_sigma", "region") >= 3 * per_ray(aimed, "region_sigma",
@@ -114,3 +121,43 @@ def test_glass_of_too_many_triangles_is_not_aimed_at_and_says_so():
     assert any("more than 256 triangles" in w for w in s.stats()["warnings"])
     assert not any("aim_at_glass" in w
                    for w in fx.Session(scene, aim_at_glass=False).stats()["warnings"])
+
+
+# The glass standing in for the portal faces of an untagged scene: the portal strategies emit
+# through the panes.
+UNTAGGED_UNIFORM_PASSES, UNTAGGED_PORTAL_PASSES = 400, 50
+
+
+@pytest.fixture(scope="module")
+def untagged_uniform():
+    """Nothing stands in for portals: emission and bounces as if there were no glass."""
+    return render("uniform", False, 44, UNTAGGED_UNIFORM_PASSES, scene=build(tagged=False))
+
+
+@pytest.mark.parametrize("emission", ["portal", "portal+adaptive"])
+def test_portal_emission_through_the_glass_agrees_with_uniform(untagged_uniform, emission):
+    """Unbiased, and the emission goes through the panes: per emitted ray, the variance is far
+    lower than `uniform`'s (measured 11x and 16x at the sensors' mean, 42x and 68x on the
+    region)."""
+    r = render(emission, True, 55, UNTAGGED_PORTAL_PASSES, scene=build(tagged=False))
+    assert r["state"]["glass_triangles_aimed_at"] == 2
+    assert any("2 glass triangles stand in" in w for w in r["warnings"]), r["warnings"]
+    assert_agree(r, untagged_uniform)
+    assert (per_ray(untagged_uniform, "sE", "E") / per_ray(r, "sE", "E")).mean() >= 4
+    assert per_ray(untagged_uniform, "region_sigma", "region") >= 10 * per_ray(
+        r, "region_sigma", "region")
+
+
+@pytest.mark.parametrize("emission", ["portal", "portal+adaptive"])
+def test_glass_stands_in_only_where_no_face_is_tagged(emission):
+    """Tagged faces are the portals; with aim_at_glass off nothing stands in (`portal` is
+    then `uniform`, `portal+adaptive` is `adaptive`)."""
+    def stats(scene, **kwargs):
+        return fx.Session(scene, emission=emission, rays_per_pass=1 << 12, **kwargs).stats()
+
+    tagged = stats(build())
+    assert "glass_triangles_aimed_at" not in tagged["emission_state"]
+    assert not any("stand in" in w for w in tagged["warnings"]), tagged["warnings"]
+    off = stats(build(tagged=False), aim_at_glass=False)
+    assert "glass_triangles_aimed_at" not in off["emission_state"]
+    assert any("no portal faces" in w and "stand in" not in w for w in off["warnings"])

@@ -29,7 +29,7 @@ def test_render_writes_images_sensors_and_the_convergence_log(tmp_path, capsys):
         assert [int(r["pass"]) for r in csv.DictReader(f)] == [1, 2, 3, 4]
     out = capsys.readouterr().out
     assert "4 passes" in out and "cells guiding bounces" in out, out
-    assert "first bounces outside aimed at 2 glass triangles" in out, out
+    assert "2 glass triangles standing in for portals" in out, out
 
 
 def test_portal_adaptive_reports_its_share_from_adaptive(tmp_path, capsys):
@@ -52,7 +52,7 @@ def test_aiming_at_glass_can_be_turned_off(tmp_path, capsys):
     rc = cli.main(["render", str(DAYLIT_ROOM), "--no-aim-at-glass", "--passes", "2",
                    "--rays-per-pass", "16384", "--out", str(tmp_path)])
     assert rc == 0
-    assert "aimed at" not in capsys.readouterr().out
+    assert "standing in" not in capsys.readouterr().out
 
 
 def test_unreadable_scene_is_a_clear_error(tmp_path, capsys):

@@ -565,10 +565,12 @@ def _untagged_room(tags: bool):
 @pytest.mark.parametrize("tags", [False, True], ids=["portal=None", "all-zero tags"])
 @pytest.mark.parametrize("alpha", [None, 0.0, 0.5])
 def test_no_portal_faces_warns_and_renders_uniform_bit_for_bit(tags, alpha):
-    """Without portal faces `portal` emits with `uniform` and says so in stats()["warnings"].
-    It is the same strategy drawing from the same random stream (PortalEmission delegates
-    sample() to its UniformEmission and neither learns), so the images, sensors and errors
-    are bit-identical to emission="uniform" with the same seed, whatever alpha."""
+    """Without portal faces, and with aim_at_glass off (so the glass does not stand in for
+    them, test_aim_at_glass.py), `portal` emits with `uniform` and says so in
+    stats()["warnings"]. It is the same strategy drawing from the same random stream
+    (PortalEmission delegates sample() to its UniformEmission and neither learns), so the
+    images, sensors and errors are bit-identical to emission="uniform" with the same seed,
+    whatever alpha."""
     sc = _untagged_room(tags)
     assert not sc.portal_tags.any()
     camera = fx.Camera((1.5, 2.8, 1.4), (1.5, 0.0, 1.1), fov=75, width=16, height=12)
@@ -578,7 +580,7 @@ def test_no_portal_faces_warns_and_renders_uniform_bit_for_bit(tags, alpha):
     for emission in ("uniform", "portal"):
         s = fx.Session(sc, camera=camera, sensors=sensors, emission=emission,
                        defensive=alpha if emission == "portal" else None, seed=5,
-                       threads=THREADS, rays_per_pass=1 << 14)
+                       threads=THREADS, rays_per_pass=1 << 14, aim_at_glass=False)
         s.run(passes=4)
         out[emission] = s
     u, p = out["uniform"], out["portal"]
