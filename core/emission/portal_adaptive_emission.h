@@ -45,8 +45,7 @@ class PortalAdaptiveEmission : public EmissionStrategy {
     static constexpr double kDrawCost = 10;
 
     // glass_when_unmarked: as for PortalEmission.
-    PortalAdaptiveEmission(const LightSources& sources, double defensive,
-                           bool glass_when_unmarked = false);
+    PortalAdaptiveEmission(const LightSources& sources, double defensive, bool glass_when_unmarked);
     std::string name() const override { return "portal+adaptive"; }
     EmittedRay sample(Rng& rng) const override;
     double density(const EmittedRay& ray) const override;

@@ -23,7 +23,7 @@ class PortalEmission : public EmissionStrategy {
 
     // glass_when_unmarked: with no portal faces, emit through the glass panes
     // (PortalSource::GlassPanes) where glass_can_be_portals.
-    PortalEmission(const LightSources& sources, double defensive, bool glass_when_unmarked = false);
+    PortalEmission(const LightSources& sources, double defensive, bool glass_when_unmarked);
     std::string name() const override { return "portal"; }
     EmittedRay sample(Rng& rng) const override;
     // Without portals this is `uniform`, batches included (the same rays for the same seed).

@@ -508,10 +508,8 @@ SessionStats Session::stats() const {
                                                                   importance_->slots_learned()},
                                    {"roulette_memory_bytes", importance_->memory_bytes()}})
             s.emission_state.emplace_back(name, value);
-    if (const Portals* aimed = aimed_at();
-        aimed && aimed->source() == PortalSource::GlassPanes && !aimed->empty())
-        s.emission_state.emplace_back("glass_triangles_aimed_at",
-                                      static_cast<double>(aimed->triangles().size()));
+    if (const std::size_t panes = tracer_.glass_triangles_aimed_at())
+        s.emission_state.emplace_back("glass_triangles_aimed_at", static_cast<double>(panes));
     return s;
 }
 

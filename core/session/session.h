@@ -88,7 +88,8 @@ class Session {
     void record_rays(std::vector<std::vector<RayRecord>>* log);
 
   private:
-    // What bounces outside aim at: the glass panes or the emission's portals; null for none.
+    // What the tracer's bounces outside aim at: the glass panes or the emission's portals;
+    // null for none.
     const Portals* aimed_at() const {
         return glass_panes_ ? glass_panes_.get() : strategy_->portals();
     }

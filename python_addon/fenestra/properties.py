@@ -17,7 +17,8 @@ LUX_ATTRIBUTE = "fenestra_lux"
 
 EMISSION_ITEMS = [
     ("uniform", "Uniform", "Rays from a disk covering the scene, no optimization"),
-    ("portal", "Portal", "Rays aimed through the tagged windows, doors and openings"),
+    ("portal", "Portal", "Rays aimed through the tagged windows, doors and openings "
+                         "(with none tagged, through the window glass)"),
     ("adaptive", "Adaptive", "A density learned from where rays turn out useful"),
     ("portal+adaptive", "Portal + Adaptive", "Portal emission refined by the adaptive density"),
 ]

@@ -179,7 +179,7 @@ TEST_F(LearnedEmission, AdaptiveWeightsAreExact) {
 }
 
 TEST_F(LearnedEmission, PortalAdaptiveWeightsAreExact) {
-    PortalAdaptiveEmission em(*sources_, PortalAdaptiveEmission::kDefaultDefensive);
+    PortalAdaptiveEmission em(*sources_, PortalAdaptiveEmission::kDefaultDefensive, false);
     expect_consistent(em, *sources_, 12);
 }
 
@@ -188,7 +188,7 @@ TEST_F(LearnedEmission, PortalAdaptiveWeightsAreExact) {
 // sends its own draws through the window several times as often as before it learned.
 TEST_F(LearnedEmission, AdaptiveLearnsFromAnotherStrategysRays) {
     AdaptiveEmission em(*sources_, AdaptiveEmission::kDefaultDefensive);
-    const PortalEmission portal(*sources_, PortalEmission::kDefaultDefensive);
+    const PortalEmission portal(*sources_, PortalEmission::kDefaultDefensive, false);
     Rng rng(21, 1);
     auto daylight_through_window = [](const EmittedRay& ray) {
         return ray.source != Source::Surface && through_window(ray);
@@ -220,7 +220,7 @@ TEST_F(LearnedEmission, AdaptiveLearnsFromAnotherStrategysRays) {
 // `portal`'s uniform share). Its draws onto the patch rose 45-52x over seeds 22-25; with the
 // two parts' weights swapped, so that it learns them only from that small rest, 7.8-9.2x.
 TEST_F(LearnedEmission, PortalAdaptiveLearnsLightThatCrossesNoPortal) {
-    PortalAdaptiveEmission em(*sources_, PortalAdaptiveEmission::kDefaultDefensive);
+    PortalAdaptiveEmission em(*sources_, PortalAdaptiveEmission::kDefaultDefensive, false);
     auto onto_patch = [](const EmittedRay& ray) {
         if (ray.radiance.is_black() || ray.source == Source::Surface || ray.direction.z >= 0)
             return false;

@@ -226,7 +226,7 @@ World make_world(std::vector<Rect> portals, std::optional<Sky> sky, std::optiona
     w.portals = std::move(portals);
     w.scene = std::make_unique<Scene>(desc);
     w.sources = std::make_unique<LightSources>(*w.scene, sky, sun);
-    w.emission = std::make_unique<PortalEmission>(*w.sources, defensive);
+    w.emission = std::make_unique<PortalEmission>(*w.sources, defensive, false);
     return w;
 }
 
@@ -924,7 +924,7 @@ void check_weight_times_density(double offset, uint64_t seed) {
     for (const Rect& r : rects) add_rect(desc, r, Material::glass(1.52, 1.0));
     const Scene scene(desc);
     const LightSources sources(scene, cie_sky(), sun);
-    const PortalEmission em(sources, 0.3);
+    const PortalEmission em(sources, 0.3, false);
     const Sky& sky = *sources.sky();
     int counts[2][2] = {{0, 0}, {0, 0}};  // [sky/sun][crosses a portal / misses them all]
     int bad = 0, bad_radiance = 0, core_misses = 0;

@@ -40,7 +40,8 @@ def ground_lit_room() -> fx.Scene:
 
 def render(emission: str, aim: bool, seed: int, passes: int, guiding: bool = False,
            scene: fx.Scene | None = None) -> dict:
-    scene = scene or ground_lit_room()
+    if scene is None:
+        scene = ground_lit_room()
     s = fx.Session(scene, emission=emission, seed=seed, rays_per_pass=RAYS_PER_PASS,
                    aim_at_glass=aim, guiding=guiding)
     assert s.run(passes=passes)
@@ -51,7 +52,7 @@ def render(emission: str, aim: bool, seed: int, passes: int, guiding: bool = Fal
                 sE=np.asarray(s.illuminance_error(), dtype=np.float64),
                 region=lum.mean(), region_sigma=np.sqrt((err ** 2).sum()) / err.size,
                 state=s.stats()["emission_state"], warnings=s.stats()["warnings"],
-                useful=s.stats()["useful_fraction"], passes=passes)
+                passes=passes)
 
 
 @pytest.fixture(scope="module")
@@ -123,6 +124,20 @@ def test_glass_of_too_many_triangles_is_not_aimed_at_and_says_so():
                    for w in fx.Session(scene, aim_at_glass=False).stats()["warnings"])
 
 
+@pytest.mark.parametrize("emission", ["portal", "portal+adaptive"])
+def test_glass_of_too_many_triangles_does_not_stand_in_for_portals(emission):
+    """Untagged, with the vase: `portal` is `uniform` and `portal+adaptive` is `adaptive`, and
+    both the strategy's and the glass's warnings say why."""
+    scene = build(tagged=False)
+    scene.add_mesh(*icosphere((2.5, 2.0, 0.5), 0.2, 3), material=fx.Glass(1.52, 0.96),
+                   name="vase")
+    st = fx.Session(scene, emission=emission, rays_per_pass=1 << 12).stats()
+    assert "glass_triangles_aimed_at" not in st["emission_state"]
+    assert any("more than 256 triangles" in w for w in st["warnings"]), st["warnings"]
+    assert any("no portal faces" in w for w in st["warnings"]), st["warnings"]
+    assert not any("glass triangles stand in" in w for w in st["warnings"])
+
+
 # The glass standing in for the portal faces of an untagged scene: the portal strategies emit
 # through the panes.
 UNTAGGED_UNIFORM_PASSES, UNTAGGED_PORTAL_PASSES = 400, 50
@@ -138,7 +153,7 @@ def untagged_uniform():
 def test_portal_emission_through_the_glass_agrees_with_uniform(untagged_uniform, emission):
     """Unbiased, and the emission goes through the panes: per emitted ray, the variance is far
     lower than `uniform`'s (measured 11x and 16x at the sensors' mean, 42x and 68x on the
-    region)."""
+    region; the bounds are margins below those, not derived from an error estimate)."""
     r = render(emission, True, 55, UNTAGGED_PORTAL_PASSES, scene=build(tagged=False))
     assert r["state"]["glass_triangles_aimed_at"] == 2
     assert any("2 glass triangles stand in" in w for w in r["warnings"]), r["warnings"]
@@ -157,7 +172,8 @@ def test_glass_stands_in_only_where_no_face_is_tagged(emission):
 
     tagged = stats(build())
     assert "glass_triangles_aimed_at" not in tagged["emission_state"]
-    assert not any("stand in" in w for w in tagged["warnings"]), tagged["warnings"]
+    assert not any("glass triangles stand in" in w for w in tagged["warnings"])
     off = stats(build(tagged=False), aim_at_glass=False)
     assert "glass_triangles_aimed_at" not in off["emission_state"]
-    assert any("no portal faces" in w and "stand in" not in w for w in off["warnings"])
+    assert any("no portal faces" in w for w in off["warnings"])
+    assert not any("glass triangles stand in" in w for w in off["warnings"])

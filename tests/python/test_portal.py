@@ -14,7 +14,8 @@
   1/5.7 = 0.175). alpha = 0.1 recovers the light: at the outer-room sensors of the committed
   scene, everywhere on the wide-gap variant (see below), and on `two_windows` marked wrongly
   (inner pane only), where the missed light, bounced in the porch, is resolved in seconds.
-- A portal render of a scene without portal faces warns and is the uniform render, bit for bit.
+- A portal render of a scene without portal faces, with aim_at_glass off (so its glass does not
+  stand in for them), warns and is the uniform render, bit for bit.
 - On the inner room with a lit ground (0.2, cut to 12 m), portal with alpha = 0.1 agrees with
   adaptive.
 
