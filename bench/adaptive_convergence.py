@@ -35,9 +35,19 @@ SCENES = {
 }
 # Without aiming bounces outside at the glass (Session(aim_at_glass=False)), on the houses.
 UNAIMED = {"house": ["adaptive"], "house_far_ground": ["uniform", "adaptive"]}
-# The same house with no face tagged, where the glass panes stand in for the portals.
-UNTAGGED = {"house": "scenes/house/house.fenestra.json",
+# The same scene with no face tagged, where the glass panes stand in for the portals (on the
+# inner room the window's pane alone: its doorway and the gap are unglazed).
+UNTAGGED = {"inner_room": "bench/results/inner_room_untagged.fenestra.json",
+            "house": "scenes/house/house.fenestra.json",
             "house_far_ground": "bench/results/house_far_ground_untagged.fenestra.json"}
+
+
+def inner_room_untagged() -> None:
+    import sys
+    sys.path.insert(0, str(ROOT / "scenes" / "inner_room"))
+    import make_inner_room
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    make_inner_room.build(tagged=False).save(str(ROOT / UNTAGGED["inner_room"]))
 
 
 def house_far_ground() -> None:
@@ -94,6 +104,8 @@ def main() -> None:
         file, strategies, ref_emission = SCENES[name]
         if name == "house_far_ground":
             house_far_ground()
+        if name == "inner_room":
+            inner_room_untagged()
         path = str(ROOT / file)
         ref = reference(Strategy(ref_emission, path, ref_emission), args.reference_seconds,
                         RESULTS, camera_only=True)

@@ -171,8 +171,9 @@ def leaf(gap: float = GAP) -> tuple:
 
 
 def build(gap_tags: bool = False, exterior_reflectance: float | None = None, gap: float = GAP,
-          ground: float = GROUND) -> fx.Scene:
-    """The scene; gap_tags=False tags the outer window and doorway, True only the door gap.
+          ground: float = GROUND, tagged: bool = True) -> fx.Scene:
+    """The scene; gap_tags=False tags the outer window and doorway, True only the door gap;
+    tagged=False tags nothing (the window's glass then stands in for the portals).
     exterior_reflectance=None is the committed scene; a number rho gives the ground and the
     outer half of the window reveal (outside the pane) fx.Diffuse(rho): with rho = 0 no
     exterior surface that can see a portal reflects light (see the module docstring).
@@ -181,6 +182,10 @@ def build(gap_tags: bool = False, exterior_reflectance: float | None = None, gap
     ground=0 leaves the ground out, which only a black one (exterior_reflectance=0) allows."""
     scene = fx.Scene()
     zlo, zhi = Z_WALL
+
+    def tags(triangles: np.ndarray, tag: int) -> np.ndarray:
+        return _tags(triangles, tag if tagged else 0)
+
     ox0, oy0, ox1, oy1 = OUTER
     ix0, iy0, ix1, iy1 = INNER
 
@@ -208,17 +213,17 @@ def build(gap_tags: bool = False, exterior_reflectance: float | None = None, gap
                        name="window_reveal_outside")
         scene.add_mesh(*inside, material=fx.Diffuse(WALL), name="window_reveal")
     scene.add_mesh(*doorway, material=fx.Diffuse(WALL),
-                   portal=_tags(doorway[1], 0 if gap_tags else 3), name="doorway_reveal")
+                   portal=tags(doorway[1], 0 if gap_tags else 3), name="doorway_reveal")
     frame, lining = door_frame(gap)
     scene.add_mesh(*frame, material=fx.Diffuse(WALL), name="door_frame")
     scene.add_mesh(*lining, material=fx.Diffuse(LINING),
-                   portal=_tags(lining[1], 3 if gap_tags else 0), name="door_gap_lining")
+                   portal=tags(lining[1], 3 if gap_tags else 0), name="door_gap_lining")
     scene.add_mesh(*leaf(gap), material=fx.Diffuse(LEAF), name="door_leaf")
 
     wx0, wz0, wx1, wz1 = WINDOW
     pane = rectangle((wx0, WINDOW_PANE_Y, wz0), (wx1 - wx0, 0, 0), (0, 0, wz1 - wz0))
     scene.add_mesh(*pane, material=fx.Glass(1.52, 0.96),
-                   portal=_tags(pane[1], 0 if gap_tags else 1), name="window")
+                   portal=tags(pane[1], 0 if gap_tags else 1), name="window")
 
     # Floor and ceiling slabs fill each room's footprint exactly; the walls run past them.
     for name, (x0, y0, x1, y1) in (("outer", OUTER), ("inner", INNER)):
