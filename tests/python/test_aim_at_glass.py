@@ -31,8 +31,8 @@ UNAIMED_PASSES, AIMED_PASSES = 1200, 400
 MAX_REL_SIGMA = 0.03
 
 
-def ground_lit_room() -> fx.Scene:
-    scene = build()
+def ground_lit_room(tagged: bool = True) -> fx.Scene:
+    scene = build(tagged)
     scene.sky = None
     scene.sun = fx.Sun(35.0, 0.0, 70000.0)
     return scene
@@ -60,10 +60,13 @@ def unaimed():
     return render("uniform", False, 11, UNAIMED_PASSES)
 
 
-@pytest.mark.parametrize("emission, guiding",
-                         [("uniform", False), ("adaptive", False), ("adaptive", True)])
-def test_aimed_bounces_agree_with_cosine_bounces(unaimed, emission, guiding):
-    aimed = render(emission, True, 22, AIMED_PASSES, guiding)
+@pytest.mark.parametrize("emission, guiding, tagged",
+                         [("uniform", False, True), ("adaptive", False, True),
+                          ("adaptive", True, True), ("portal+adaptive", False, False)])
+def test_aimed_bounces_agree_with_cosine_bounces(unaimed, emission, guiding, tagged):
+    """Untagged, `portal+adaptive` emits through the pane too, though no light reaches it
+    straight from the sun: its adaptive share and the aimed bounces carry all of it."""
+    aimed = render(emission, True, 22, AIMED_PASSES, guiding, scene=ground_lit_room(tagged))
     assert aimed["state"]["glass_triangles_aimed_at"] == 2
     assert_agree(aimed, unaimed)
 
