@@ -27,7 +27,8 @@ SCENES = {
                    ["uniform", "portal", "adaptive", "portal+adaptive"], "portal"),
     "house": ("scenes/house/house_tagged.fenestra.json",
               ["uniform", "adaptive", "portal+adaptive"], "adaptive"),
-    "house_snow": ("scenes/house/house_snow.fenestra.json", ["uniform", "adaptive"], "adaptive"),
+    "house_snow": ("scenes/house/house_snow.fenestra.json",
+                   ["uniform", "adaptive", "portal+adaptive"], "adaptive"),
     # The tagged house on a ground out to near the horizon (make_house.FAR_GROUND); built here.
     # `portal+adaptive` is by far the least noisy there, so it makes the reference.
     "house_far_ground": ("bench/results/house_far_ground.fenestra.json",
@@ -35,6 +36,9 @@ SCENES = {
 }
 # Without aiming bounces outside at the glass (Session(aim_at_glass=False)), on the houses.
 UNAIMED = {"house": ["adaptive"], "house_far_ground": ["uniform", "adaptive"]}
+# What a scene's table should say of its file.
+NOTES = {"house_snow": "The snow file tags no face: its `portal+adaptive` rows emit through the "
+                       "glass panes, which stand in for the portals."}
 # The same scene with no face tagged, where the glass panes stand in for the portals (on the
 # inner room the window's pane alone: its doorway and the gap are unglazed).
 UNTAGGED = {"inner_room": "bench/results/inner_room_untagged.fenestra.json",
@@ -131,7 +135,7 @@ def main() -> None:
             "per-pixel error over the scene's region against the reference, averaged over",
             f"{args.seeds} seeds, with the reference's own variance (from its two halves)",
             "removed. The time to learn is when the useful fraction per pass first reaches 90%",
-            "of its final value.",
+            "of its final value." + (f" {NOTES[name]}" if name in NOTES else ""),
             "",
             table(runs, ref, f"{ref_emission}, {args.reference_seconds:g} s", learn,
                   "time to learn"),
