@@ -1,6 +1,7 @@
 #include "emission/emission_factory.h"
 
 #include <stdexcept>
+#include <utility>
 
 #include "emission/adaptive_emission.h"
 #include "emission/portal_adaptive_emission.h"
@@ -9,24 +10,43 @@
 
 namespace fenestra {
 
+namespace {
+
+bool emits_through_portals(const std::string& emission) {
+    return emission == "portal" || emission == "portal+adaptive";
+}
+
+}  // namespace
+
+std::shared_ptr<const Portals> openings_for(const std::string& emission, const Scene& scene,
+                                            bool aim_at_glass) {
+    // Glass is counted first: too much of it is not worth its panes' outdoor-side rays.
+    const bool glass = aim_at_glass && glass_can_be_portals(scene);
+    if (emits_through_portals(emission))
+        return std::make_shared<const Portals>(scene, glass && !has_portal_faces(scene)
+                                                          ? PortalSource::GlassPanes
+                                                          : PortalSource::FaceTags);
+    return glass ? std::make_shared<const Portals>(scene, PortalSource::GlassPanes) : nullptr;
+}
+
 std::unique_ptr<EmissionStrategy> make_emission(const std::string& name,
                                                 const LightSources& sources,
                                                 std::optional<double> defensive,
-                                                bool glass_when_unmarked) {
+                                                std::shared_ptr<const Portals> openings) {
     if (defensive && !(*defensive >= 0 && *defensive <= 1))
         throw std::invalid_argument("defensive fraction must be in [0, 1], got " +
                                     std::to_string(*defensive));
     if (name == "uniform") return std::make_unique<UniformEmission>(sources);
     if (name == "portal")
         return std::make_unique<PortalEmission>(
-            sources, defensive.value_or(PortalEmission::kDefaultDefensive), glass_when_unmarked);
+            sources, defensive.value_or(PortalEmission::kDefaultDefensive), std::move(openings));
     if (name == "adaptive")
         return std::make_unique<AdaptiveEmission>(
             sources, defensive.value_or(AdaptiveEmission::kDefaultDefensive));
     if (name == "portal+adaptive")
         return std::make_unique<PortalAdaptiveEmission>(
             sources, defensive.value_or(PortalAdaptiveEmission::kDefaultDefensive),
-            glass_when_unmarked);
+            std::move(openings));
     throw std::invalid_argument("unknown emission '" + name +
                                 "': choose uniform, portal, adaptive or portal+adaptive");
 }

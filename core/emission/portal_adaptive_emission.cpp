@@ -1,6 +1,7 @@
 #include "emission/portal_adaptive_emission.h"
 
 #include <algorithm>
+#include <utility>
 
 #include "emission/portal_sky_flux.h"
 
@@ -26,9 +27,9 @@ LearnedDensity::Settings settings_for(std::size_t bins) {
 }  // namespace
 
 PortalAdaptiveEmission::PortalAdaptiveEmission(const LightSources& sources, double defensive,
-                                               bool glass_when_unmarked)
+                                               std::shared_ptr<const Portals> openings)
     : sources_(sources),
-      portal_(sources, PortalEmission::kDefaultDefensive, glass_when_unmarked),
+      portal_(sources, PortalEmission::kDefaultDefensive, std::move(openings)),
       defensive_(defensive),
       triangles_(portal_.portals()->triangles().size()),
       regions_(sources, AdaptiveEmission::kThetaRegions, AdaptiveEmission::kPhiRegions) {

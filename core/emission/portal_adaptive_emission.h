@@ -44,8 +44,9 @@ class PortalAdaptiveEmission : public EmissionStrategy {
     // on the tagged house (one thread, shares of a tenth and nine tenths).
     static constexpr double kDrawCost = 10;
 
-    // glass_when_unmarked: as for PortalEmission.
-    PortalAdaptiveEmission(const LightSources& sources, double defensive, bool glass_when_unmarked);
+    // `openings`: as for PortalEmission.
+    PortalAdaptiveEmission(const LightSources& sources, double defensive,
+                           std::shared_ptr<const Portals> openings);
     std::string name() const override { return "portal+adaptive"; }
     EmittedRay sample(Rng& rng) const override;
     double density(const EmittedRay& ray) const override;

@@ -1,35 +1,26 @@
 #include "emission/portal_emission.h"
 
 #include <algorithm>
+#include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "emission/portal_sky_flux.h"
 #include "math/sampling.h"
 
 namespace fenestra {
-namespace {
-
-PortalSource source_of_portals(const Scene& scene, bool glass_when_unmarked) {
-    return glass_when_unmarked && !has_portal_faces(scene) && glass_can_be_portals(scene)
-               ? PortalSource::GlassPanes
-               : PortalSource::FaceTags;
-}
-
-}  // namespace
 
 PortalEmission::PortalEmission(const LightSources& sources, double defensive,
-                               bool glass_when_unmarked)
-    : sources_(sources),
-      uniform_(sources),
-      portals_(sources.scene(), source_of_portals(sources.scene(), glass_when_unmarked)),
-      defensive_(defensive) {
-    warnings_ = portals_.warnings();
-    if (!portals_.empty() && portals_.source() == PortalSource::GlassPanes)
+                               std::shared_ptr<const Portals> openings)
+    : sources_(sources), uniform_(sources), portals_(std::move(openings)), defensive_(defensive) {
+    if (!portals_) throw std::invalid_argument("emission 'portal' needs its portals");
+    warnings_ = portals_->warnings();
+    if (!portals_->empty() && portals_->source() == PortalSource::GlassPanes)
         warnings_.push_back(
             "the scene has no portal faces (tags 1 window, 2 door, 3 opening); its " +
-            std::to_string(portals_.triangles().size()) +
+            std::to_string(portals_->triangles().size()) +
             " glass triangles stand in for them (aim_at_glass)");
-    if (portals_.empty()) {
+    if (portals_->empty()) {
         use_uniform_only_ = true;
         warnings_.push_back(
             "emission 'portal': the scene has no portal faces (tags 1 window, 2 door, "
@@ -39,7 +30,7 @@ PortalEmission::PortalEmission(const LightSources& sources, double defensive,
     build_sky_table();
     const double sun_flux = sources_.sun()
                                 ? sources_.sun()->normal_illuminance() *
-                                      portals_.projected_area(sources_.sun()->direction())
+                                      portals_->projected_area(sources_.sun()->direction())
                                 : 0.0;
     source_choice_ = Distribution1D({sky_cells_.total(), sun_flux, sources_.surface_flux()});
     if (source_choice_.empty()) use_uniform_only_ = true;
@@ -48,8 +39,8 @@ PortalEmission::PortalEmission(const LightSources& sources, double defensive,
 void PortalEmission::build_sky_table() {
     if (!sources_.sky()) return;
     const Sky& sky = *sources_.sky();
-    const PortalSkyFlux through(sky, portals_);
-    const auto& planes = portals_.planes();
+    const PortalSkyFlux through(sky, *portals_);
+    const auto& planes = portals_->planes();
     const int cells = sky.cell_count();
     std::vector<double> weights(cells);
     cell_bound_.resize(cells);
@@ -83,7 +74,7 @@ PortalEmission::Proposal PortalEmission::propose_through_portals(Rng& rng) const
         Sky::Direction d;
         do {
             d = sky.sample_in_cell(cell, rng.uniform(), rng.uniform());
-        } while (rng.uniform() * cell_bound_[cell] >= portals_.projected_area(d.v) * d.luminance);
+        } while (rng.uniform() * cell_bound_[cell] >= portals_->projected_area(d.v) * d.luminance);
         v = d.v;
         ray.cell = static_cast<uint32_t>(cell);
         ray.radiance = Rgb(d.luminance);
@@ -91,9 +82,9 @@ PortalEmission::Proposal PortalEmission::propose_through_portals(Rng& rng) const
         v = sources_.sun()->sample(sample_disk(rng));
         ray.radiance = Rgb(sources_.sun()->luminance());
     }
-    const double a_of_v = portals_.projected_area(v);
-    const std::size_t t = portals_.choose_triangle(v, a_of_v, rng.uniform());
-    const Vec3 x = portals_.sample_point(t, rng.uniform(), rng.uniform());
+    const double a_of_v = portals_->projected_area(v);
+    const std::size_t t = portals_->choose_triangle(v, a_of_v, rng.uniform());
+    const Vec3 x = portals_->sample_point(t, rng.uniform(), rng.uniform());
     // Back along the light, outside the scene: what stands between source and portal still
     // casts its shadow.
     ray.origin = x + v * (dot(sources_.scene().center() - x, v) + 2 * sources_.disk_radius());
@@ -101,7 +92,7 @@ PortalEmission::Proposal PortalEmission::propose_through_portals(Rng& rng) const
     // A line through N portal triangles was proposed N times over. N = 0 is a numerical miss
     // at the edge of the triangle it was drawn on: density() gives it no portal density, so
     // it is rejected too.
-    proposal.crossings = portals_.crossings(ray.origin, ray.direction);
+    proposal.crossings = portals_->crossings(ray.origin, ray.direction);
     if (proposal.crossings == 0 || rng.uniform() * proposal.crossings >= 1.0) ray.radiance = Rgb();
     return proposal;
 }
@@ -118,7 +109,7 @@ double PortalEmission::portal_density(const EmittedRay& ray, int crossings) cons
         return source_choice_.pmf(0) * ray.radiance.luminance() / sky_cells_.total();
     }
     const Sun& sun = *sources_.sun();
-    const double a_of_v = portals_.projected_area(v);
+    const double a_of_v = portals_->projected_area(v);
     if (!sun.contains(v) || a_of_v <= 0) return 0.0;
     return source_choice_.pmf(1) / (sun.solid_angle() * a_of_v);
 }
@@ -126,7 +117,7 @@ double PortalEmission::portal_density(const EmittedRay& ray, int crossings) cons
 double PortalEmission::density(const EmittedRay& ray) const {
     if (use_uniform_only_) return uniform_.density(ray);
     return density(
-        ray, ray.source == Source::Surface ? 1 : portals_.crossings(ray.origin, ray.direction));
+        ray, ray.source == Source::Surface ? 1 : portals_->crossings(ray.origin, ray.direction));
 }
 
 double PortalEmission::density(const EmittedRay& ray, int crossings) const {
@@ -140,7 +131,7 @@ EmittedRay PortalEmission::sample(Rng& rng) const {
     int n = 0;
     if (rng.uniform() < defensive_) {
         ray = uniform_.sample(rng);
-        n = ray.source == Source::Surface ? 1 : portals_.crossings(ray.origin, ray.direction);
+        n = ray.source == Source::Surface ? 1 : portals_->crossings(ray.origin, ray.direction);
     } else {
         Proposal proposal = propose_through_portals(rng);
         if (proposal.ray.radiance.is_black()) return proposal.ray;  // rejected: carries nothing

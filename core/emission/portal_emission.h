@@ -21,9 +21,10 @@ class PortalEmission : public EmissionStrategy {
   public:
     static constexpr double kDefaultDefensive = 0.1;
 
-    // glass_when_unmarked: with no portal faces, emit through the glass panes
-    // (PortalSource::GlassPanes) where glass_can_be_portals.
-    PortalEmission(const LightSources& sources, double defensive, bool glass_when_unmarked);
+    // `openings`: the marked portals, or the glass panes standing in for them
+    // (openings_for in emission_factory.h); without any, this is `uniform`.
+    PortalEmission(const LightSources& sources, double defensive,
+                   std::shared_ptr<const Portals> openings);
     std::string name() const override { return "portal"; }
     EmittedRay sample(Rng& rng) const override;
     // Without portals this is `uniform`, batches included (the same rays for the same seed).
@@ -38,7 +39,7 @@ class PortalEmission : public EmissionStrategy {
     // at all for an emitting surface's ray.
     double density(const EmittedRay& ray, int crossings) const;
     std::vector<std::string> warnings() const override { return warnings_; }
-    const Portals* portals() const override { return &portals_; }
+    const Portals* portals() const override { return portals_.get(); }
 
     // The pieces of the sky sampling, for tests of equations (2)-(3).
     const Distribution1D& sky_cells() const { return sky_cells_; }
@@ -57,7 +58,7 @@ class PortalEmission : public EmissionStrategy {
 
     const LightSources& sources_;
     UniformEmission uniform_;
-    Portals portals_;
+    std::shared_ptr<const Portals> portals_;
     double defensive_;
     bool use_uniform_only_ = false;
     Distribution1D source_choice_;    // sky, sun, surfaces through the portals

@@ -59,19 +59,6 @@ int arena_threads(int threads) {
 
 using Clock = std::chrono::steady_clock;
 
-// `portal+adaptive` on a scene without portals is `adaptive`, and aims as it does.
-bool marks_no_portals(const EmissionStrategy& strategy) {
-    return !strategy.portals() || strategy.portals()->empty();
-}
-
-// aim_at_glass's targets for emission without portals: none where it is off or the glass has
-// too many triangles (checked first: it is not worth the panes' outdoor-side rays at start-up).
-std::unique_ptr<const Portals> glass_to_aim_at(const Scene& scene, const EmissionStrategy& strategy,
-                                               bool aim) {
-    if (!aim || !marks_no_portals(strategy) || !glass_can_be_portals(scene)) return nullptr;
-    return std::make_unique<const Portals>(scene, PortalSource::GlassPanes);
-}
-
 }  // namespace
 
 Session::Session(const SceneDesc& scene, std::optional<Camera> camera,
@@ -82,8 +69,8 @@ Session::Session(const SceneDesc& scene, std::optional<Camera> camera,
       receivers_(make_receivers(scene_, camera ? camera : desc_.camera,
                                 sensors ? sensors : desc_.sensors)),
       sources_(scene_, desc_.sky, desc_.sun),
-      strategy_(
-          make_emission(options_.emission, sources_, options_.defensive, options_.aim_at_glass)),
+      openings_(openings_for(options_.emission, scene_, options_.aim_at_glass)),
+      strategy_(make_emission(options_.emission, sources_, options_.defensive, openings_)),
       guide_(options_.guiding ? std::optional<BounceGuide>(std::in_place, scene_.lo(), scene_.hi(),
                                                            BounceGuide::Settings{})
                               : std::nullopt),
@@ -91,7 +78,6 @@ Session::Session(const SceneDesc& scene, std::optional<Camera> camera,
                       ? std::optional<PathImportance>(std::in_place, scene_.lo(), scene_.hi(),
                                                       PathImportance::Settings{})
                       : std::nullopt),
-      glass_panes_(glass_to_aim_at(scene_, *strategy_, options_.aim_at_glass)),
       tracer_(scene_, receivers_, guide_ ? &*guide_ : nullptr, aimed_at()),
       direct_light_(sources_, receivers_, options_.sky_samples),
       arena_(arena_threads(options_.threads)),
@@ -105,7 +91,7 @@ Session::Session(const SceneDesc& scene, std::optional<Camera> camera,
     if (sources_.total_flux() <= 0)
         warnings_.push_back("scene has no light: no sky, no sun and no emitting surface");
     if (importance_) tracer_.set_importance(&*importance_);
-    if (options_.aim_at_glass && marks_no_portals(*strategy_) && !glass_panes_)
+    if (options_.aim_at_glass && !aimed_at() && !glass_can_be_portals(scene_))
         warnings_.push_back("aim_at_glass: the scene's glass has more than " +
                             std::to_string(kMaxGlassPanes) +
                             " triangles; it does not stand in for portals (tag the windows "

@@ -88,10 +88,9 @@ class Session {
     void record_rays(std::vector<std::vector<RayRecord>>* log);
 
   private:
-    // What the tracer's bounces outside aim at: the glass panes or the emission's portals;
-    // null for none.
+    // What the tracer's bounces outside aim at; null for none.
     const Portals* aimed_at() const {
-        return glass_panes_ ? glass_panes_.get() : strategy_->portals();
+        return openings_ && !openings_->empty() ? openings_.get() : nullptr;
     }
     bool run_pass(const std::function<bool()>& stop);
     // Empty sums and chunks sized for the current receivers.
@@ -112,11 +111,10 @@ class Session {
     Scene scene_;
     Receivers receivers_;
     LightSources sources_;
+    std::shared_ptr<const Portals> openings_;  // openings_for the emission
     std::unique_ptr<EmissionStrategy> strategy_;
     std::optional<BounceGuide> guide_;
     std::optional<PathImportance> importance_;
-    // aim_at_glass's targets for emission without portals of its own, when in use.
-    std::unique_ptr<const Portals> glass_panes_;
     LightTracer tracer_;
     DirectLight direct_light_;
     tbb::task_arena arena_;

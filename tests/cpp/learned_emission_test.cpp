@@ -111,6 +111,8 @@ class LearnedEmission : public ::testing::Test {
         sources_ = std::make_unique<LightSources>(*scene_, Sky::cie(12, 35, 190, 10000, 0),
                                                   Sun(35, 190, 60000));
     }
+    // The room's marked window.
+    std::shared_ptr<const Portals> tags() const { return std::make_shared<const Portals>(*scene_); }
     SceneDesc desc_;
     std::unique_ptr<Scene> scene_;
     std::unique_ptr<LightSources> sources_;
@@ -179,7 +181,7 @@ TEST_F(LearnedEmission, AdaptiveWeightsAreExact) {
 }
 
 TEST_F(LearnedEmission, PortalAdaptiveWeightsAreExact) {
-    PortalAdaptiveEmission em(*sources_, PortalAdaptiveEmission::kDefaultDefensive, false);
+    PortalAdaptiveEmission em(*sources_, PortalAdaptiveEmission::kDefaultDefensive, tags());
     expect_consistent(em, *sources_, 12);
 }
 
@@ -188,7 +190,7 @@ TEST_F(LearnedEmission, PortalAdaptiveWeightsAreExact) {
 // sends its own draws through the window several times as often as before it learned.
 TEST_F(LearnedEmission, AdaptiveLearnsFromAnotherStrategysRays) {
     AdaptiveEmission em(*sources_, AdaptiveEmission::kDefaultDefensive);
-    const PortalEmission portal(*sources_, PortalEmission::kDefaultDefensive, false);
+    const PortalEmission portal(*sources_, PortalEmission::kDefaultDefensive, tags());
     Rng rng(21, 1);
     auto daylight_through_window = [](const EmittedRay& ray) {
         return ray.source != Source::Surface && through_window(ray);
@@ -220,7 +222,7 @@ TEST_F(LearnedEmission, AdaptiveLearnsFromAnotherStrategysRays) {
 // `portal`'s uniform share). Its draws onto the patch rose 45-52x over seeds 22-25; with the
 // two parts' weights swapped, so that it learns them only from that small rest, 7.8-9.2x.
 TEST_F(LearnedEmission, PortalAdaptiveLearnsLightThatCrossesNoPortal) {
-    PortalAdaptiveEmission em(*sources_, PortalAdaptiveEmission::kDefaultDefensive, false);
+    PortalAdaptiveEmission em(*sources_, PortalAdaptiveEmission::kDefaultDefensive, tags());
     auto onto_patch = [](const EmittedRay& ray) {
         if (ray.radiance.is_black() || ray.source == Source::Surface || ray.direction.z >= 0)
             return false;

@@ -18,6 +18,7 @@
 #include <tuple>
 #include <vector>
 
+#include "emission/emission_factory.h"
 #include "emission/light_sources.h"
 #include "emission/portal_emission.h"
 #include "emission/portals.h"
@@ -226,7 +227,8 @@ World make_world(std::vector<Rect> portals, std::optional<Sky> sky, std::optiona
     w.portals = std::move(portals);
     w.scene = std::make_unique<Scene>(desc);
     w.sources = std::make_unique<LightSources>(*w.scene, sky, sun);
-    w.emission = std::make_unique<PortalEmission>(*w.sources, defensive, false);
+    w.emission = std::make_unique<PortalEmission>(*w.sources, defensive,
+                                                  std::make_shared<const Portals>(*w.scene));
     return w;
 }
 
@@ -924,7 +926,7 @@ void check_weight_times_density(double offset, uint64_t seed) {
     for (const Rect& r : rects) add_rect(desc, r, Material::glass(1.52, 1.0));
     const Scene scene(desc);
     const LightSources sources(scene, cie_sky(), sun);
-    const PortalEmission em(sources, 0.3, false);
+    const PortalEmission em(sources, 0.3, std::make_shared<const Portals>(scene));
     const Sky& sky = *sources.sky();
     int counts[2][2] = {{0, 0}, {0, 0}};  // [sky/sun][crosses a portal / misses them all]
     int bad = 0, bad_radiance = 0, core_misses = 0;
@@ -1236,38 +1238,48 @@ TEST(PortalSources, GlassPanesAreTheWindowsWithoutTags) {
     EXPECT_NEAR(tags.total_area(), 1.0 + 0.9 * 2.1 + 2 * (1 * 0.3 + 1 * 1 + 0.3 * 1), 1e-6);
 }
 
-// With glass_when_unmarked, the portal strategies emit through the panes of a scene that tags
-// no face, and of no other: a tagged face, or more glass than windows have, leaves the tags.
+// With aim_at_glass, the portal strategies emit through the panes of a scene that tags no
+// face, and of no other: a tagged face, or more glass than windows have, leaves the tags. The
+// other strategies' bounces aim at the panes, tagged or not, unless there is too much glass.
 TEST(PortalSources, GlassStandsInForPortalsOnlyWhereNothingIsTagged) {
-    auto portals_of = [](const SceneDesc& desc, bool glass_when_unmarked) {
+    using Openings = std::tuple<bool, PortalSource, std::size_t>;
+    auto openings = [](const SceneDesc& desc, const std::string& emission, bool aim) {
         const Scene scene(desc);
-        const LightSources sources(scene, std::nullopt, Sun(35, 200, 80000));
-        const PortalEmission emission(sources, 0.1, glass_when_unmarked);
-        const Portals& p = *emission.portals();
-        return std::make_tuple(has_portal_faces(scene), glass_can_be_portals(scene), p.source(),
-                               p.triangles().size());
+        const std::shared_ptr<const Portals> p = openings_for(emission, scene, aim);
+        return p ? Openings{true, p->source(), p->triangles().size()}
+                 : Openings{false, PortalSource::FaceTags, 0};
     };
+    const Openings none{false, PortalSource::FaceTags, 0}, no_tags{true, PortalSource::FaceTags, 0},
+        panes{true, PortalSource::GlassPanes, 2};
     SceneDesc desc;
     add_rect(desc, {"pane", {0, 0, 1}, {1.2, 0, 0}, {0, 0, 1.5}, PortalTag::None},
              Material::glass(1.52, 0.96));
     add_rect(desc, {"floor", {-2, -2, 0}, {10, 0, 0}, {0, 10, 0}, PortalTag::None},
              Material::diffuse(Rgb(0.3)));
-    EXPECT_EQ(portals_of(desc, true),
-              std::make_tuple(false, true, PortalSource::GlassPanes, std::size_t{2}));
-    EXPECT_EQ(portals_of(desc, false),
-              std::make_tuple(false, true, PortalSource::FaceTags, std::size_t{0}));
+    EXPECT_FALSE(has_portal_faces(Scene(desc)));
+    EXPECT_TRUE(glass_can_be_portals(Scene(desc)));
+    for (const char* emission : {"portal", "portal+adaptive"}) {
+        EXPECT_EQ(openings(desc, emission, true), panes);
+        EXPECT_EQ(openings(desc, emission, false), no_tags);
+    }
+    for (const char* emission : {"uniform", "adaptive"}) {
+        EXPECT_EQ(openings(desc, emission, true), panes);
+        EXPECT_EQ(openings(desc, emission, false), none);
+    }
 
     SceneDesc glazed = desc;  // 130 more panes: 262 glass triangles
     for (int i = 0; i < 130; ++i)
         add_rect(glazed, {"pane", {0.01 * i, 3, 1}, {0.01, 0, 0}, {0, 0, 1}, PortalTag::None},
                  Material::glass(1.52, 0.96));
-    EXPECT_EQ(portals_of(glazed, true),
-              std::make_tuple(false, false, PortalSource::FaceTags, std::size_t{0}));
+    EXPECT_FALSE(glass_can_be_portals(Scene(glazed)));
+    EXPECT_EQ(openings(glazed, "portal", true), no_tags);
+    EXPECT_EQ(openings(glazed, "uniform", true), none);
 
     add_rect(desc, {"door", {3, 0, 0}, {0.9, 0, 0}, {0, 0, 2.1}, PortalTag::Door},
              Material::diffuse(Rgb(0.5)));
-    EXPECT_EQ(portals_of(desc, true),
-              std::make_tuple(true, true, PortalSource::FaceTags, std::size_t{2}));
+    EXPECT_TRUE(has_portal_faces(Scene(desc)));
+    EXPECT_EQ(openings(desc, "portal", true), (Openings{true, PortalSource::FaceTags, 2}));
+    EXPECT_EQ(openings(desc, "uniform", true), panes);
 }
 
 // A pane's outdoor side is the one that sees the sky: in the wall of a closed room, the side
