@@ -81,7 +81,7 @@ def plot(name: str, runs: list[Result]) -> str:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(6, 4))
+    fig, ax = plt.subplots(figsize=(9, 4))
     for r in runs:
         t, rms = zip(*r.curve)
         ax.loglog(t, np.maximum(rms, 1e-9), label=r.strategy.label)
@@ -89,7 +89,7 @@ def plot(name: str, runs: list[Result]) -> str:
     ax.set_ylabel("RMS error over the region, cd/m²")
     ax.set_title(name)
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend()
+    ax.legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.02, 1))  # off the curves
     out = ROOT / "docs" / f"convergence_{name}.png"
     fig.tight_layout()
     fig.savefig(out, dpi=100)
