@@ -15,8 +15,10 @@ def _parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True)
     r = sub.add_parser("render", help="render a scene file to images, sensor values and a log")
     r.add_argument("scene", help="a *.fenestra.json scene file")
-    r.add_argument("--emission", default="uniform",
-                   choices=["uniform", "portal", "adaptive", "portal+adaptive"])
+    r.add_argument("--emission", default="portal+adaptive",
+                   choices=["uniform", "portal", "adaptive", "portal+adaptive"],
+                   help="how forward rays are emitted (default: portal+adaptive, the least "
+                        "noisy at equal time on every scene benchmarked, tagged or not)")
     r.add_argument("--defensive", type=float, default=None,
                    help="fraction of rays emitted by `uniform` (default: the strategy's)")
     r.add_argument("--guiding", action="store_true",

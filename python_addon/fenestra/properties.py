@@ -25,7 +25,9 @@ EMISSION_ITEMS = [
 
 
 class FenestraRenderSettings(bpy.types.PropertyGroup):
-    emission: EnumProperty(name="Emission", items=EMISSION_ITEMS, default="uniform",
+    # Portal + Adaptive: the least noisy at equal time on every scene benchmarked, tagged or
+    # not (docs/PERFORMANCE.md); with nothing tagged and no glass it is Adaptive.
+    emission: EnumProperty(name="Emission", items=EMISSION_ITEMS, default="portal+adaptive",
                            description="How forward rays are emitted from the sky, sun and emitters")
     use_defensive: BoolProperty(
         name="Defensive Fraction", default=False,

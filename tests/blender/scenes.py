@@ -20,6 +20,8 @@ CAMERA_UP = (0.0, 1.0, 0.0)  # north at the top of the image
 SUN = (40.0, 200.0, 70000.0)  # elevation, azimuth, normal illuminance
 SKY = (12, 15000.0)  # CIE type, horizontal illuminance
 EMITTER_LUMINANCE = 500.0
+# What the add-on renders with unless told otherwise (properties.py).
+EMISSION = "portal+adaptive"
 
 # Materials: (kind, parameters); Blender gets the equivalent Principled BSDF.
 MATERIALS = {

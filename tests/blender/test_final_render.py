@@ -53,7 +53,7 @@ def test_final_render_exr_is_absolute(addon, tmp_path, user_scripts):
     # The same scene through the Python API, same seed and threads: the same numbers.
     direct, camera, sensors = scenes.build_fx()
     session = fx.Session(direct, camera=camera, sensors=sensors, seed=SEED, threads=THREADS,
-                         rays_per_pass=RAYS)
+                         rays_per_pass=RAYS, emission=scenes.EMISSION)
     session.run(passes=PASSES)
     np.testing.assert_allclose(lum, session.luminance(), rtol=1e-6, atol=1e-6)
     np.testing.assert_allclose(noise, session.luminance_error(), rtol=1e-6, atol=1e-6)
@@ -61,7 +61,7 @@ def test_final_render_exr_is_absolute(addon, tmp_path, user_scripts):
 
     # And an independent render (another seed) agrees within the estimated error: absolute.
     other = fx.Session(direct, camera=camera, sensors=sensors, seed=SEED + 100,
-                       threads=THREADS, rays_per_pass=RAYS)
+                       threads=THREADS, rays_per_pass=RAYS, emission=scenes.EMISSION)
     other.run(passes=PASSES)
     mean_a, mean_b = float(lum.mean()), float(other.luminance().mean())
     sigma = np.sqrt((noise.astype(float) ** 2).sum() + (other.luminance_error() ** 2).sum()) \

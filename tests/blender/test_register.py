@@ -32,6 +32,7 @@ def test_registered(addon):
     scene.render.engine = "FENESTRA"
     assert scene.render.engine == "FENESTRA"
     assert hasattr(scene, "fenestra") and hasattr(bpy.types.Material, "fenestra")
+    assert scene.fenestra.emission == "portal+adaptive"  # the least noisy everywhere measured
     assert hasattr(bpy.ops.fenestra, "tag_faces") and hasattr(bpy.ops.fenestra, "export_scene")
     assert "fenestra" in bpy.context.preferences.addons
     assert bpy.context.preferences.addons["fenestra"].preferences is not None

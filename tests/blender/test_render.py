@@ -13,7 +13,7 @@ import scenes
 
 pytestmark = pytest.mark.blender
 
-OPTIONS = dict(seed=3, threads=2, rays_per_pass=1 << 14)
+OPTIONS = dict(seed=3, threads=2, rays_per_pass=1 << 14, emission=scenes.EMISSION)
 
 
 def render(scene, camera=None, sensors=None, passes=4):
@@ -165,7 +165,7 @@ def test_sensor_csv(empty_file, tmp_path):
     assert all(float(r["illuminance_lux"]) > 0 for r in rows)
 
 
-@pytest.mark.parametrize("emission", ["portal", "adaptive", "portal+adaptive"])
+@pytest.mark.parametrize("emission", ["uniform", "portal", "adaptive", "portal+adaptive"])
 def test_every_emission_renders(empty_file, emission):
     """Each strategy of the render panel renders the room (which has a lamp, a tagged window
     and sensors) without an error report."""

@@ -41,6 +41,13 @@ def test_portal_adaptive_reports_its_share_from_adaptive(tmp_path, capsys):
     assert "roulette learned in" in out, out
 
 
+def test_the_default_emission_is_portal_adaptive(tmp_path, capsys):
+    rc = cli.main(["render", str(DAYLIT_ROOM), "--passes", "2", "--rays-per-pass", "16384",
+                   "--out", str(tmp_path)])
+    assert rc == 0
+    assert "% of rays from adaptive" in capsys.readouterr().out
+
+
 def test_learned_roulette_can_be_turned_off(tmp_path, capsys):
     rc = cli.main(["render", str(DAYLIT_ROOM), "--no-learned-roulette", "--passes", "2",
                    "--rays-per-pass", "16384", "--out", str(tmp_path)])
@@ -49,8 +56,9 @@ def test_learned_roulette_can_be_turned_off(tmp_path, capsys):
 
 
 def test_aiming_at_glass_can_be_turned_off(tmp_path, capsys):
-    rc = cli.main(["render", str(DAYLIT_ROOM), "--no-aim-at-glass", "--passes", "2",
-                   "--rays-per-pass", "16384", "--out", str(tmp_path)])
+    # `uniform` on the tagged room: the strategy that aims at the glass, tagged or not.
+    rc = cli.main(["render", str(DAYLIT_ROOM), "--emission", "uniform", "--no-aim-at-glass",
+                   "--passes", "2", "--rays-per-pass", "16384", "--out", str(tmp_path)])
     assert rc == 0
     assert "standing in" not in capsys.readouterr().out
 
