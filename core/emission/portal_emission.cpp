@@ -14,12 +14,9 @@ PortalEmission::PortalEmission(const LightSources& sources, double defensive,
                                std::shared_ptr<const Portals> openings)
     : sources_(sources), uniform_(sources), portals_(std::move(openings)), defensive_(defensive) {
     if (!portals_) throw std::invalid_argument("emission 'portal' needs its portals");
+    // The glass standing in for portals is no warning: it is how an untagged scene renders
+    // by default (stats' glass_triangles_aimed_at says so).
     warnings_ = portals_->warnings();
-    if (!portals_->empty() && portals_->source() == PortalSource::GlassPanes)
-        warnings_.push_back(
-            "the scene has no portal faces (tags 1 window, 2 door, 3 opening); its " +
-            std::to_string(portals_->triangles().size()) +
-            " glass triangles stand in for them (aim_at_glass)");
     if (portals_->empty()) {
         use_uniform_only_ = true;
         warnings_.push_back(

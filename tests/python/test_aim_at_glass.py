@@ -138,7 +138,6 @@ def test_glass_of_too_many_triangles_does_not_stand_in_for_portals(emission):
     assert "glass_triangles_aimed_at" not in st["emission_state"]
     assert any("more than 256 triangles" in w for w in st["warnings"]), st["warnings"]
     assert any("no portal faces" in w for w in st["warnings"]), st["warnings"]
-    assert not any("glass triangles stand in" in w for w in st["warnings"])
 
 
 # The glass standing in for the portal faces of an untagged scene: the portal strategies emit
@@ -159,7 +158,8 @@ def test_portal_emission_through_the_glass_agrees_with_uniform(untagged_uniform,
     region; the bounds are margins below those, not derived from an error estimate)."""
     r = render(emission, True, 55, UNTAGGED_PORTAL_PASSES, scene=build(tagged=False))
     assert r["state"]["glass_triangles_aimed_at"] == 2
-    assert any("2 glass triangles stand in" in w for w in r["warnings"]), r["warnings"]
+    # How an untagged scene renders by default: no warning, and no fallback.
+    assert not r["warnings"], r["warnings"]
     assert_agree(r, untagged_uniform)
     assert (per_ray(untagged_uniform, "sE", "E") / per_ray(r, "sE", "E")).mean() >= 4
     assert per_ray(untagged_uniform, "region_sigma", "region") >= 10 * per_ray(
@@ -175,8 +175,6 @@ def test_glass_stands_in_only_where_no_face_is_tagged(emission):
 
     tagged = stats(build())
     assert "glass_triangles_aimed_at" not in tagged["emission_state"]
-    assert not any("glass triangles stand in" in w for w in tagged["warnings"])
     off = stats(build(tagged=False), aim_at_glass=False)
     assert "glass_triangles_aimed_at" not in off["emission_state"]
     assert any("no portal faces" in w for w in off["warnings"])
-    assert not any("glass triangles stand in" in w for w in off["warnings"])
