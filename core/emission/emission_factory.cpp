@@ -12,17 +12,28 @@ namespace fenestra {
 
 namespace {
 
-bool emits_through_portals(const std::string& emission) {
-    return emission == "portal" || emission == "portal+adaptive";
+struct Kind {
+    const char* name;
+    bool emits_through_portals;
+};
+constexpr Kind kStrategies[] = {
+    {"uniform", false}, {"portal", true}, {"adaptive", false}, {"portal+adaptive", true}};
+
+const Kind& kind_of(const std::string& name) {
+    for (const Kind& k : kStrategies)
+        if (name == k.name) return k;
+    throw std::invalid_argument("unknown emission '" + name +
+                                "': choose uniform, portal, adaptive or portal+adaptive");
 }
 
 }  // namespace
 
 std::shared_ptr<const Portals> openings_for(const std::string& emission, const Scene& scene,
                                             bool aim_at_glass) {
-    // Glass is counted first: too much of it is not worth its panes' outdoor-side rays.
+    // The glass is counted before any panes are made: too much of it is not worth their
+    // outdoor-side rays.
     const bool glass = aim_at_glass && glass_can_be_portals(scene);
-    if (emits_through_portals(emission))
+    if (kind_of(emission).emits_through_portals)
         return std::make_shared<const Portals>(scene, glass && !has_portal_faces(scene)
                                                           ? PortalSource::GlassPanes
                                                           : PortalSource::FaceTags);
@@ -36,6 +47,7 @@ std::unique_ptr<EmissionStrategy> make_emission(const std::string& name,
     if (defensive && !(*defensive >= 0 && *defensive <= 1))
         throw std::invalid_argument("defensive fraction must be in [0, 1], got " +
                                     std::to_string(*defensive));
+    kind_of(name);  // a clear error for unknown names
     if (name == "uniform") return std::make_unique<UniformEmission>(sources);
     if (name == "portal")
         return std::make_unique<PortalEmission>(
@@ -47,8 +59,7 @@ std::unique_ptr<EmissionStrategy> make_emission(const std::string& name,
         return std::make_unique<PortalAdaptiveEmission>(
             sources, defensive.value_or(PortalAdaptiveEmission::kDefaultDefensive),
             std::move(openings));
-    throw std::invalid_argument("unknown emission '" + name +
-                                "': choose uniform, portal, adaptive or portal+adaptive");
+    throw std::logic_error("emission '" + name + "' is in kStrategies but not made here");
 }
 
 }  // namespace fenestra

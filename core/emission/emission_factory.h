@@ -12,7 +12,7 @@ namespace fenestra {
 // The openings a session's light goes through, chosen once for the strategy and the tracer's
 // bounces outside (transport/portal_bounce.h): for the portal strategies the marked faces, or,
 // with none and `aim_at_glass`, the glass panes standing in for them; for the others the glass
-// panes when `aim_at_glass`. Null for none; empty where the portal strategies find none.
+// panes when `aim_at_glass`. Null or empty for none.
 // Glass of more than kMaxGlassPanes triangles stands in for nothing.
 std::shared_ptr<const Portals> openings_for(const std::string& emission, const Scene& scene,
                                             bool aim_at_glass);

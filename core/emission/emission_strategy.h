@@ -12,8 +12,6 @@
 
 namespace fenestra {
 
-class Portals;
-
 // What a traced ray tells a learning strategy.
 struct RayOutcome {
     // Σ_P A_P² over pixels and sensors, A_P the ray's contribution under the source's own
@@ -47,9 +45,6 @@ class EmissionStrategy {
     // Between passes, with no tracing under way: rebuild whatever was learned.
     virtual void end_pass() {}
     virtual std::vector<std::string> warnings() const { return {}; }
-    // The openings the strategy sends light through, if any: the tracer aims the bounces of
-    // light that lands outside at them (transport/portal_bounce.h).
-    virtual const Portals* portals() const { return nullptr; }
     // What the strategy has learned, for stats(): named numbers.
     virtual std::vector<std::pair<std::string, double>> state() const { return {}; }
 };

@@ -54,7 +54,7 @@ class PortalAdaptiveEmission : public EmissionStrategy {
     bool learns() const override { return true; }
     void end_pass() override;
     std::vector<std::string> warnings() const override;
-    const Portals* portals() const override { return portal_.portals(); }
+    const Portals* portals() const { return portal_.portals(); }
     std::vector<std::pair<std::string, double>> state() const override;
 
   private:

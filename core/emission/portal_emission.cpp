@@ -13,9 +13,9 @@ namespace fenestra {
 PortalEmission::PortalEmission(const LightSources& sources, double defensive,
                                std::shared_ptr<const Portals> openings)
     : sources_(sources), uniform_(sources), portals_(std::move(openings)), defensive_(defensive) {
-    if (!portals_) throw std::invalid_argument("emission 'portal' needs its portals");
+    if (!portals_) throw std::logic_error("portal emission made without its openings");
     // The glass standing in for portals is no warning: it is how an untagged scene renders
-    // by default (stats' glass_triangles_aimed_at says so).
+    // under the CLI's and add-on's default (stats' glass_triangles_aimed_at says so).
     warnings_ = portals_->warnings();
     if (portals_->empty()) {
         use_uniform_only_ = true;

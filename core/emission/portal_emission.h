@@ -39,7 +39,7 @@ class PortalEmission : public EmissionStrategy {
     // at all for an emitting surface's ray.
     double density(const EmittedRay& ray, int crossings) const;
     std::vector<std::string> warnings() const override { return warnings_; }
-    const Portals* portals() const override { return portals_.get(); }
+    const Portals* portals() const { return portals_.get(); }
 
     // The pieces of the sky sampling, for tests of equations (2)-(3).
     const Distribution1D& sky_cells() const { return sky_cells_; }

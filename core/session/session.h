@@ -36,10 +36,10 @@ struct SessionOptions {
     bool guiding = false;    // learn where diffuse bounces should go (BounceGuide)
     // Learn which paths to end and which to split (PathImportance), guided or not.
     bool learned_roulette = true;
-    // Where no face is tagged a portal, the scene's glass panes stand in for the portals: the
-    // portal strategies emit through them, and under every strategy a path's first diffuse
-    // bounce, if it has met no glass yet, aims in part at them (PortalBounce), as bounces
-    // outside aim at marked portals.
+    // The scene's glass panes (at most kMaxGlassPanes triangles) as openings: where no face
+    // is tagged a portal the portal strategies emit through them, and under `uniform` and
+    // `adaptive`, tagged or not, a path's first diffuse bounce, if it has met no glass yet,
+    // aims in part at them (PortalBounce), as bounces outside aim at marked portals.
     bool aim_at_glass = true;
 };
 
@@ -111,7 +111,9 @@ class Session {
     Scene scene_;
     Receivers receivers_;
     LightSources sources_;
-    std::shared_ptr<const Portals> openings_;  // openings_for the emission
+    // openings_for the emission; before strategy_ and tracer_, which keep it (PortalBounce
+    // by reference).
+    std::shared_ptr<const Portals> openings_;
     std::unique_ptr<EmissionStrategy> strategy_;
     std::optional<BounceGuide> guide_;
     std::optional<PathImportance> importance_;

@@ -27,9 +27,9 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--learned-roulette", action=argparse.BooleanOptionalAction, default=True,
                    help="learn which paths to end and which to split (default: on)")
     r.add_argument("--aim-at-glass", action=argparse.BooleanOptionalAction, default=True,
-                   help="with no portals marked, let the glass panes stand in for them: the "
-                        "first bounces outside aim at them, and the portal strategies emit "
-                        "through them (default: on)")
+                   help="let the glass panes stand in for portals: under uniform and "
+                        "adaptive the first bounces outside aim at them, and with no portals "
+                        "marked the portal strategies emit through them (default: on)")
     r.add_argument("--seconds", type=float, default=None, help="time budget")
     r.add_argument("--passes", type=int, default=None, help="pass budget")
     r.add_argument("--seed", type=int, default=0)

@@ -26,7 +26,7 @@ EMISSION_ITEMS = [
 
 class FenestraRenderSettings(bpy.types.PropertyGroup):
     # Portal + Adaptive: the least noisy at equal time on every scene benchmarked, tagged or
-    # not (docs/PERFORMANCE.md); with nothing tagged and no glass it is Adaptive.
+    # not (docs/PERFORMANCE.md); where nothing can stand in for portals it is Adaptive.
     emission: EnumProperty(name="Emission", items=EMISSION_ITEMS, default="portal+adaptive",
                            description="How forward rays are emitted from the sky, sun and emitters")
     use_defensive: BoolProperty(
@@ -50,10 +50,10 @@ class FenestraRenderSettings(bpy.types.PropertyGroup):
                     "that do). Unbiased; converges faster on most interiors")
     aim_at_glass: BoolProperty(
         name="Aim at Glass", default=True,
-        description="Where no faces are marked as portals, let the window glass stand in "
-                    "for them: half of the first bounces outside (off the ground, the "
-                    "facades) aim at it, and Portal emission sends its rays through it. "
-                    "Unbiased")
+        description="Let the window glass stand in for portals: under Uniform and Adaptive "
+                    "half of the first bounces outside (off the ground, the facades) aim at "
+                    "it, and where no faces are marked as portals Portal emission sends its "
+                    "rays through it. Unbiased")
     seed: IntProperty(name="Seed", min=0, default=0,
                       description="Random seed; same seed and threads give the same image")
     threads: IntProperty(name="Threads", min=0, default=0, description="0: all cores")

@@ -158,7 +158,8 @@ def test_portal_emission_through_the_glass_agrees_with_uniform(untagged_uniform,
     region; the bounds are margins below those, not derived from an error estimate)."""
     r = render(emission, True, 55, UNTAGGED_PORTAL_PASSES, scene=build(tagged=False))
     assert r["state"]["glass_triangles_aimed_at"] == 2
-    # How an untagged scene renders by default: no warning, and no fallback.
+    # How an untagged scene renders under the CLI's and add-on's default: no warning, and no
+    # fallback.
     assert not r["warnings"], r["warnings"]
     assert_agree(r, untagged_uniform)
     assert (per_ray(untagged_uniform, "sE", "E") / per_ray(r, "sE", "E")).mean() >= 4
