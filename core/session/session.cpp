@@ -494,8 +494,10 @@ SessionStats Session::stats() const {
                                                                   importance_->slots_learned()},
                                    {"roulette_memory_bytes", importance_->memory_bytes()}})
             s.emission_state.emplace_back(name, value);
-    if (const std::size_t panes = tracer_.glass_triangles_aimed_at())
-        s.emission_state.emplace_back("glass_triangles_aimed_at", static_cast<double>(panes));
+    // The openings the tracer aims at, when they are the glass.
+    if (const Portals* aimed = aimed_at(); aimed && aimed->source() == PortalSource::GlassPanes)
+        s.emission_state.emplace_back("glass_triangles_aimed_at",
+                                      static_cast<double>(aimed->triangles().size()));
     return s;
 }
 

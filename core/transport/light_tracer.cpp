@@ -33,7 +33,7 @@ LightTracer::LightTracer(const Scene& scene, const Receivers& receivers, const B
     : scene_(scene), receivers_(receivers), guide_(guide) {
     if (portals && !portals->empty()) {
         portal_bounce_.emplace(*portals);
-        if (portals->source() == PortalSource::GlassPanes) panes_ = portals->triangles().size();
+        portals_are_panes_ = portals->source() == PortalSource::GlassPanes;
     }
     const Sensors& sensors = receivers_.sensors;
     std::map<std::tuple<double, double, double>, std::vector<std::pair<double, int>>> by_normal;
@@ -230,7 +230,7 @@ void LightTracer::follow(Path p, Rng& rng, RayScratch& out, const Hit* first_hit
 
 bool LightTracer::crosses_portal(const Path& p, const Hit& hit, const Material& m) const {
     // Meeting a pane is crossing it, reflected or not; a marked pane counts once reached.
-    if (panes_ > 0) return m.kind == Material::Kind::Glass;
+    if (portals_are_panes_) return m.kind == Material::Kind::Glass;
     return portal_bounce_->crosses(p.origin, p.dir, hit.t + scene_.epsilon());
 }
 
@@ -262,7 +262,7 @@ bool LightTracer::bounce(Vec3 x, Vec3 side, Path& p, Rng& rng, RayScratch& out) 
         if (b.weight == 0) return false;  // drawn into the surface: carries nothing
         p.flux *= b.weight;
         p.dir = b.direction;
-        if (panes_ > 0) p.outside = false;
+        if (portals_are_panes_) p.outside = false;
     } else if (guide_) {
         // A colour the surface does not reflect (red light on a green wall) ends here: it
         // carries nothing, and a zero flux would make the bounce's feedback infinite.

@@ -2,7 +2,6 @@
 // Forward (light) tracing: follows one emitted ray through the scene with random scattering,
 // Russian roulette and splitting, and connects every diffuse vertex to the camera and to every
 // sensor.
-#include <cstddef>
 #include <optional>
 #include <vector>
 
@@ -46,8 +45,6 @@ class LightTracer {
     // bound on its work. Bounding only the copies waiting at a time let copies split again
     // without end (docs/PERFORMANCE.md, session 21).
     static constexpr int kMaxPaths = 64;
-    // How many glass triangles bounces outside aim at as panes; 0 for none, or marked portals.
-    std::size_t glass_triangles_aimed_at() const { return panes_; }
 
   private:
     // A path's state where it leaves a vertex (or the source).
@@ -92,7 +89,7 @@ class LightTracer {
     const Receivers& receivers_;
     const BounceGuide* guide_;
     std::optional<PortalBounce> portal_bounce_;
-    std::size_t panes_ = 0;  // the portals' triangles when they are PortalSource::GlassPanes
+    bool portals_are_panes_ = false;  // PortalSource::GlassPanes
     double split_flux_ = 0;
     const PathImportance* importance_ = nullptr;
     // Sensors that share a normal n, by increasing n·p. A point x is in front of those with
