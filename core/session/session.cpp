@@ -2,6 +2,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_group.h>
 
 #include <algorithm>
 #include <chrono>
@@ -301,43 +302,55 @@ bool Session::run_pass(const std::function<bool()>& stop) {
 
     std::lock_guard<std::mutex> lock(results_mutex_);
     uint64_t useful = 0;
-    for (Tally& t : chunk_tallies_) {
-        useful += t.useful;
-        forward_.drain(t);
-    }
-    if (gather_direct) {
-        direct_.drain(direct_stage_);  // the same sums as adding the whole stage
-        ++direct_samples_;
-    }
+    for (const Tally& t : chunk_tallies_) useful += t.useful;
     rays_ += n;
     ++passes_;
     useful_per_pass_.push_back(n ? static_cast<double>(useful) / n : 0.0);
-    if ((strategy_->learns() || guide_ || importance_) && weights_due()) make_feedback_weights();
-    for (auto& chunk : chunk_feedback_) {  // in chunk order: the same sums whatever the scheduling
-        EmittedRay ray;
-        for (const RayFeedback& f : chunk) {
-            ray.cell = f.cell;
-            ray.first_part_probability = f.first_part_probability;
-            ray.second_cell = f.second_cell;
-            strategy_->feedback(ray, f.outcome);
-        }
-        chunk.clear();
-    }
-    strategy_->end_pass();
-    update_split_flux();
-    if (guide_) {
-        std::vector<const std::vector<BounceGuide::Record>*> records;
-        for (const auto& r : chunk_guide_records_) records.push_back(&r);
-        guide_->update(records);  // in chunk order: the same sums whatever the scheduling
-        for (auto& r : chunk_guide_records_) r.clear();
-    }
-    if (importance_) {
-        std::vector<const PathImportance::Feedback*> feedback;
-        for (const auto& f : chunk_importance_) feedback.push_back(&f);
-        // Only passes whose rays had weights to measure by say what a ray adds.
-        if (learns_importance) importance_->update(feedback, static_cast<double>(n));
-        for (auto& f : chunk_importance_) f.clear();
-    }
+    // Each update below reads its own chunk buffers and writes its own state, in chunk order
+    // (the same sums whatever the scheduling): run side by side, so that the serial work
+    // between passes does not hold the other threads idle.
+    arena_.execute([&] {
+        tbb::task_group updates;
+        updates.run([&] {
+            for (Tally& t : chunk_tallies_) forward_.drain(t);
+            if (gather_direct) {
+                direct_.drain(direct_stage_);  // the same sums as adding the whole stage
+                ++direct_samples_;
+            }
+            if ((strategy_->learns() || guide_ || importance_) && weights_due())
+                make_feedback_weights();
+        });
+        updates.run([&] {
+            for (auto& chunk : chunk_feedback_) {
+                EmittedRay ray;
+                for (const RayFeedback& f : chunk) {
+                    ray.cell = f.cell;
+                    ray.first_part_probability = f.first_part_probability;
+                    ray.second_cell = f.second_cell;
+                    strategy_->feedback(ray, f.outcome);
+                }
+                chunk.clear();
+            }
+            strategy_->end_pass();
+        });
+        updates.run([&] { update_split_flux(); });
+        if (guide_)
+            updates.run([&] {
+                std::vector<const std::vector<BounceGuide::Record>*> records;
+                for (const auto& r : chunk_guide_records_) records.push_back(&r);
+                guide_->update(records);
+                for (auto& r : chunk_guide_records_) r.clear();
+            });
+        if (importance_)
+            updates.run([&] {
+                std::vector<const PathImportance::Feedback*> feedback;
+                for (const auto& f : chunk_importance_) feedback.push_back(&f);
+                // Only passes whose rays had weights to measure by say what a ray adds.
+                if (learns_importance) importance_->update(feedback, static_cast<double>(n));
+                for (auto& f : chunk_importance_) f.clear();
+            });
+        updates.wait();
+    });
     return true;
 }
 
