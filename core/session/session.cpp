@@ -92,11 +92,14 @@ Session::Session(const SceneDesc& scene, std::optional<Camera> camera,
     if (sources_.total_flux() <= 0)
         warnings_.push_back("scene has no light: no sky, no sun and no emitting surface");
     if (importance_) tracer_.set_importance(&*importance_);
+    // On a tagged scene only the portal strategies aim at the tags.
     if (options_.aim_at_glass && !aimed_at() && !glass_can_be_portals(scene_))
-        warnings_.push_back("aim_at_glass: the scene's glass has more than " +
-                            std::to_string(kMaxGlassPanes) +
-                            " triangles; it does not stand in for portals (tag the windows "
-                            "as portals instead)");
+        warnings_.push_back(
+            "aim_at_glass: the scene's glass has more than " + std::to_string(kMaxGlassPanes) +
+            " triangles; it does not stand in for portals (" +
+            (has_portal_faces(scene_)
+                 ? "emission 'portal' or 'portal+adaptive' aims at the tagged portals instead)"
+                 : "tag the windows as portals instead)"));
     reset_results();
 }
 

@@ -140,6 +140,18 @@ def test_glass_of_too_many_triangles_does_not_stand_in_for_portals(emission):
     assert any("no portal faces" in w for w in st["warnings"]), st["warnings"]
 
 
+def test_glass_of_too_many_triangles_on_a_tagged_scene_points_to_the_portal_strategies():
+    """Tagged, `uniform` aims at no tag: the advice is a portal strategy, not tagging."""
+    scene = build(tagged=True)
+    scene.add_mesh(*icosphere((2.5, 2.0, 0.5), 0.2, 3), material=fx.Glass(1.52, 0.96),
+                   name="vase")
+    warnings = fx.Session(scene, rays_per_pass=1 << 12).stats()["warnings"]
+    glass = [w for w in warnings if "more than 256 triangles" in w]
+    assert glass and "'portal' or 'portal+adaptive'" in glass[0], warnings
+    assert not any("aim_at_glass" in w
+                   for w in fx.Session(scene, emission="portal").stats()["warnings"])
+
+
 # The glass standing in for the portal faces of an untagged scene: the portal strategies emit
 # through the panes.
 UNTAGGED_UNIFORM_PASSES, UNTAGGED_PORTAL_PASSES = 400, 50
