@@ -7,8 +7,8 @@ namespace fenestra {
 namespace {
 
 // Bytes a leaf costs: its tree leaf, 4/3 nodes and node index (32 + 32 + 4), learned sums and
-// value (24), sampling table (16) and bin index (4).
-constexpr std::size_t kLeafBytes = 68 + 24 + 16 + 4;
+// value (24), sampling table (24) and bin index (4).
+constexpr std::size_t kLeafBytes = 68 + 24 + 24 + 4;
 
 }  // namespace
 
@@ -26,12 +26,9 @@ uint32_t LearnedDensity::leaf(int bin, double x, double y) const {
 
 double LearnedDensity::density(int bin, uint32_t leaf) const {
     if (!learned() || leaf == kNoLeaf) return 0.0;
-    // The probabilities the tables draw with, which their rounding makes differ from the
-    // weights' shares by ~1e-7: the density is exact for the rays drawn.
     const Bin& b = bins_[bin];
-    const int l = static_cast<int>(leaf - b.first_leaf);
-    const double size = b.tree.leaf(l).size;
-    return bin_choice_.pmf(bin) * b.leaf_choice.pmf(l) / (size * size);
+    const double in_bin = b.leaf_choice.total();
+    return in_bin > 0 ? bin_choice_.pmf(bin) * b.value[leaf - b.first_leaf] / in_bin : 0.0;
 }
 
 LearnedDensity::Draw LearnedDensity::sample(Rng& rng) const {
@@ -97,14 +94,14 @@ void LearnedDensity::rebuild() {
         for (double& v : b.value) v = std::sqrt(v);
         std::vector<double> w(n);
         for (int l = 0; l < n; ++l) w[l] = b.tree.leaf(l).size * b.tree.leaf(l).size * b.value[l];
-        b.leaf_choice = AliasTable(w);
+        b.leaf_choice = Distribution1D(w);
         masses.push_back(b.weight * b.leaf_choice.total());
         b.first_leaf = first;
         first += static_cast<uint32_t>(n);
         bin_of_leaf_.insert(bin_of_leaf_.end(), n, static_cast<int>(i));
     }
     total_leaves_ = first;
-    bin_choice_ = AliasTable(masses);
+    bin_choice_ = Distribution1D(masses);
 }
 
 std::size_t LearnedDensity::leaves_with_data() const {
@@ -119,7 +116,7 @@ std::size_t LearnedDensity::memory_bytes() const {
     for (const Bin& b : bins_)
         bytes += sizeof(Bin) + b.tree.bytes() +
                  (b.q_sum.capacity() + b.count.capacity() + b.value.capacity()) * sizeof(double) +
-                 2 * b.tree.leaf_count() * sizeof(double);
+                 3 * b.tree.leaf_count() * sizeof(double);
     return bytes;
 }
 

@@ -20,7 +20,7 @@
 
 #include "emission/emitted_ray.h"
 #include "emission/position_tree.h"
-#include "math/alias_table.h"
+#include "math/distribution.h"
 #include "math/rng.h"
 
 namespace fenestra {
@@ -75,7 +75,7 @@ class LearnedDensity {
         double weight;
         std::vector<double> q_sum, count;  // per leaf: Σ Q, samples
         std::vector<double> value;         // per leaf: sqrt(shrunk <Q>)
-        AliasTable leaf_choice;            // ∝ area × value
+        Distribution1D leaf_choice;        // ∝ area × value
         uint32_t first_leaf = 0;
     };
     void rebuild();
@@ -83,9 +83,7 @@ class LearnedDensity {
     Settings settings_;
     std::vector<Bin> bins_;
     std::vector<int> bin_of_leaf_;
-    // Alias tables: a ray's draw is one entry of each, where the searches of an inverse CDF
-    // over tables this large missed the cache several times.
-    AliasTable bin_choice_;
+    Distribution1D bin_choice_;
     uint32_t total_leaves_ = 0;
 };
 
