@@ -92,14 +92,15 @@ Session::Session(const SceneDesc& scene, std::optional<Camera> camera,
     if (sources_.total_flux() <= 0)
         warnings_.push_back("scene has no light: no sky, no sun and no emitting surface");
     if (importance_) tracer_.set_importance(&*importance_);
-    // On a tagged scene only the portal strategies aim at the tags.
+    // On a tagged scene the glass never stands in; only the portal strategies aim at the tags.
     if (options_.aim_at_glass && !aimed_at() && !glass_can_be_portals(scene_))
         warnings_.push_back(
             "aim_at_glass: the scene's glass has more than " + std::to_string(kMaxGlassPanes) +
-            " triangles; it does not stand in for portals (" +
+            " triangles; " +
             (has_portal_faces(scene_)
-                 ? "emission 'portal' or 'portal+adaptive' aims at the tagged portals instead)"
-                 : "tag the windows as portals instead)"));
+                 ? "bounces outside are not aimed at it (emission 'portal' or "
+                   "'portal+adaptive' aims them at the tagged portals)"
+                 : "it does not stand in for portals (tag the windows as portals instead)"));
     reset_results();
 }
 
@@ -366,17 +367,15 @@ void Session::make_feedback_weights() {
     in.luminance_variance.resize(in.luminance.size());
     in.illuminance_variance.resize(in.illuminance.size());
     const double rays = static_cast<double>(rays_);
-    // On all threads: serial, this pass over the film held the others idle.
-    arena_.execute([&] {
-        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, in.luminance.size(), 8192),
-                          [&](const tbb::blocked_range<std::size_t>& range) {
-                              for (std::size_t p = range.begin(); p != range.end(); ++p) {
-                                  in.luminance[p] = pixel_mean(p).luminance();
-                                  in.luminance_variance[p] = variance_per_sample(
-                                      forward_.pixel(p).luminance(), forward_.pixel_sq[p], rays);
-                              }
-                          });
-    });
+    // On the threads the other updates leave free (run_pass calls this in the arena).
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, in.luminance.size(), 8192),
+                      [&](const tbb::blocked_range<std::size_t>& range) {
+                          for (std::size_t p = range.begin(); p != range.end(); ++p) {
+                              in.luminance[p] = pixel_mean(p).luminance();
+                              in.luminance_variance[p] = variance_per_sample(
+                                  forward_.pixel(p).luminance(), forward_.pixel_sq[p], rays);
+                          }
+                      });
     for (std::size_t s = 0; s < in.illuminance.size(); ++s) {
         in.illuminance[s] = sensor_estimate(s).mean;
         in.illuminance_variance[s] =

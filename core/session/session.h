@@ -97,7 +97,8 @@ class Session {
     void reset_results();
     // Whether the feedback weights are to be made again from the estimates after this pass.
     bool weights_due() const;
-    // The feedback weights from the current estimates; the caller holds results_mutex_.
+    // The feedback weights from the current estimates; the caller holds results_mutex_ and
+    // runs in arena_.
     void make_feedback_weights();
     // The flux above which paths split (LightTracer::set_split_flux), from the last pass.
     void update_split_flux();

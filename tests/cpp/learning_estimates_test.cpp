@@ -97,6 +97,57 @@ TEST(LearnedDensity, BinsShareAsEquationSevenAndKeepItWhenLeavesSplit) {
     expect_share();
 }
 
+TEST(LearnedDensity, ItsDensityIsTheOneItDrawsWith) {
+    // The same learned state as above, split. Over the quarter x, y < 0 of bin 0 (a union of
+    // leaves) and over all of bin 1, the share of draws that land there against the density
+    // integrated there by uniform points; and the density integrates to 1 over both bins.
+    LearnedDensity::Settings settings;
+    settings.prior_samples = 0;
+    LearnedDensity density({1.0, 1.0}, settings);
+    for (int bin = 0; bin < 2; ++bin)
+        for (int i = 0; i < 4; ++i)
+            for (int j = 0; j < 4; ++j) {
+                const uint32_t leaf = start_leaf(density, bin, i, j);
+                const double q = bin == 1 ? 1.0 : (i == 0 && j == 0 ? 16.0 : 0.25);
+                for (int r = 0; r < 1000; ++r) density.record(leaf, q);
+            }
+    density.update();
+    const std::size_t leaves = density.leaf_count();
+    density.update();
+    ASSERT_GT(density.leaf_count(), leaves);
+
+    Rng rng(3, 4);
+    const int n = 400000;
+    int drawn_quarter = 0, drawn_bin1 = 0;
+    for (int k = 0; k < n; ++k) {
+        const LearnedDensity::Draw d = density.sample(rng);
+        drawn_quarter += d.bin == 0 && d.x < 0 && d.y < 0;
+        drawn_bin1 += d.bin == 1;
+    }
+    // Means and variances of density x the square's area 4 at uniform points.
+    double quarter = 0, quarter_sq = 0, bin1 = 0, bin1_sq = 0, total = 0, total_sq = 0;
+    for (int k = 0; k < n; ++k) {
+        const double x = 2 * rng.uniform() - 1, y = 2 * rng.uniform() - 1;
+        const double in0 = 4 * density.density(0, density.leaf(0, x, y)),
+                     in1 = 4 * density.density(1, density.leaf(1, x, y));
+        const double q = x < 0 && y < 0 ? in0 : 0.0;
+        quarter += q / n;
+        quarter_sq += q * q / n;
+        bin1 += in1 / n;
+        bin1_sq += in1 * in1 / n;
+        total += (in0 + in1) / n;
+        total_sq += (in0 + in1) * (in0 + in1) / n;
+    }
+    auto expect_agree = [&](double drawn, double mean, double mean_sq) {
+        const double p = drawn / n;
+        const double sigma = std::sqrt(p * (1 - p) / n + (mean_sq - mean * mean) / n);
+        EXPECT_NEAR(p, mean, 4 * sigma);
+    };
+    expect_agree(drawn_quarter, quarter, quarter_sq);
+    expect_agree(drawn_bin1, bin1, bin1_sq);
+    EXPECT_NEAR(total, 1.0, 4 * std::sqrt((total_sq - total * total) / n));
+}
+
 TEST(LearnedDensity, AMixturesRaysCountedAsTheirPartsProbabilityGiveTheMeanOverALeaf) {
     // Bin 0's rays come from a mixture: half from this density (uniform over a leaf), half
     // from another part that draws only the left half of each leaf, where Q is 1 (0 on the

@@ -136,7 +136,8 @@ def test_glass_of_too_many_triangles_does_not_stand_in_for_portals(emission):
                    name="vase")
     st = fx.Session(scene, emission=emission, rays_per_pass=1 << 12).stats()
     assert "glass_triangles_aimed_at" not in st["emission_state"]
-    assert any("more than 256 triangles" in w for w in st["warnings"]), st["warnings"]
+    assert any("more than 256 triangles" in w and "tag the windows" in w
+               for w in st["warnings"]), st["warnings"]
     assert any("no portal faces" in w for w in st["warnings"]), st["warnings"]
 
 
@@ -148,8 +149,9 @@ def test_glass_of_too_many_triangles_on_a_tagged_scene_points_to_the_portal_stra
     warnings = fx.Session(scene, rays_per_pass=1 << 12).stats()["warnings"]
     glass = [w for w in warnings if "more than 256 triangles" in w]
     assert glass and "'portal' or 'portal+adaptive'" in glass[0], warnings
-    assert not any("aim_at_glass" in w
-                   for w in fx.Session(scene, emission="portal").stats()["warnings"])
+    assert "tag the windows" not in glass[0]
+    portal = fx.Session(scene, emission="portal", rays_per_pass=1 << 12)
+    assert not any("aim_at_glass" in w for w in portal.stats()["warnings"])
 
 
 # The glass standing in for the portal faces of an untagged scene: the portal strategies emit
