@@ -68,11 +68,10 @@ double share_of_bin0(const LearnedDensity& density, Rng& rng, int n) {
     return static_cast<double>(in_bin0) / n;
 }
 
-TEST(LearnedDensity, BinsShareAsEquationSevenAndKeepItWhenLeavesSplit) {
-    // Two bins of equal weight and equal mean Q over their area: bin 0's all in one of its 16
-    // leaves (16 there), bin 1's spread evenly (1 everywhere). (7) gives every leaf
-    // w x area x sqrt(<Q>), so bin 0 has (1/16) sqrt(16) against bin 1's 1: a share of 0.2,
-    // before the leaves split and after. (Its Q pooled over its samples would give it 0.5.)
+// Two bins of equal weight, without pseudo-samples, and 1000 records in each of their 16
+// starting leaves: Q 1 everywhere in bin 1; in bin 0, 16 in its corner leaf and `elsewhere`
+// in the others.
+LearnedDensity two_bins(double elsewhere) {
     LearnedDensity::Settings settings;
     settings.prior_samples = 0;
     LearnedDensity density({1.0, 1.0}, settings);
@@ -80,9 +79,18 @@ TEST(LearnedDensity, BinsShareAsEquationSevenAndKeepItWhenLeavesSplit) {
         for (int i = 0; i < 4; ++i)
             for (int j = 0; j < 4; ++j) {
                 const uint32_t leaf = start_leaf(density, bin, i, j);
-                const double q = bin == 1 ? 1.0 : (i == 0 && j == 0 ? 16.0 : 0.0);
+                const double q = bin == 1 ? 1.0 : (i == 0 && j == 0 ? 16.0 : elsewhere);
                 for (int r = 0; r < 1000; ++r) density.record(leaf, q);
             }
+    return density;
+}
+
+TEST(LearnedDensity, BinsShareAsEquationSevenAndKeepItWhenLeavesSplit) {
+    // Two bins of equal weight and equal mean Q over their area: bin 0's all in one of its 16
+    // leaves (16 there), bin 1's spread evenly (1 everywhere). (7) gives every leaf
+    // w x area x sqrt(<Q>), so bin 0 has (1/16) sqrt(16) against bin 1's 1: a share of 0.2,
+    // before the leaves split and after. (Its Q pooled over its samples would give it 0.5.)
+    LearnedDensity density = two_bins(0.0);
     Rng rng(1, 2);
     const int n = 200000;
     auto expect_share = [&] {
@@ -101,16 +109,7 @@ TEST(LearnedDensity, ItsDensityIsTheOneItDrawsWith) {
     // The same learned state as above, split. Over the quarter x, y < 0 of bin 0 (a union of
     // leaves) and over all of bin 1, the share of draws that land there against the density
     // integrated there by uniform points; and the density integrates to 1 over both bins.
-    LearnedDensity::Settings settings;
-    settings.prior_samples = 0;
-    LearnedDensity density({1.0, 1.0}, settings);
-    for (int bin = 0; bin < 2; ++bin)
-        for (int i = 0; i < 4; ++i)
-            for (int j = 0; j < 4; ++j) {
-                const uint32_t leaf = start_leaf(density, bin, i, j);
-                const double q = bin == 1 ? 1.0 : (i == 0 && j == 0 ? 16.0 : 0.25);
-                for (int r = 0; r < 1000; ++r) density.record(leaf, q);
-            }
+    LearnedDensity density = two_bins(0.25);
     density.update();
     const std::size_t leaves = density.leaf_count();
     density.update();
