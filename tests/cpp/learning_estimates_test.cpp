@@ -106,9 +106,10 @@ TEST(LearnedDensity, BinsShareAsEquationSevenAndKeepItWhenLeavesSplit) {
 }
 
 TEST(LearnedDensity, ItsDensityIsTheOneItDrawsWith) {
-    // The same learned state as above, split. Over the quarter x, y < 0 of bin 0 (a union of
-    // leaves) and over all of bin 1, the share of draws that land there against the density
-    // integrated there by uniform points; and the density integrates to 1 over both bins.
+    // Learned as above, with Q 0.25 in bin 0's other leaves, then split. Over the quarter
+    // x, y < 0 of bin 0 (a union of leaves) and over all of bin 1, the share of draws that
+    // land there against the density integrated there by uniform points; and the density
+    // integrates to 1 over both bins.
     LearnedDensity density = two_bins(0.25);
     density.update();
     const std::size_t leaves = density.leaf_count();
