@@ -214,11 +214,13 @@ void PortalAdaptiveEmission::end_pass() {
 }
 
 std::vector<std::string> PortalAdaptiveEmission::warnings() const {
-    if (portal_.portals()->empty())
-        return {
-            "emission 'portal+adaptive': the scene has no portal faces (and no glass panes "
-            "standing in for them); learning over the whole scene ('adaptive') instead"};
-    return portal_.warnings();
+    if (!portal_.portals()->empty()) return portal_.warnings();
+    // The portals' own warnings say why tagged faces made none (an opening without a hull).
+    std::vector<std::string> w = portal_.portals()->warnings();
+    w.push_back(
+        "emission 'portal+adaptive': the scene has no portal faces (and no glass panes "
+        "standing in for them); learning over the whole scene ('adaptive') instead");
+    return w;
 }
 
 std::vector<std::pair<std::string, double>> PortalAdaptiveEmission::state() const {

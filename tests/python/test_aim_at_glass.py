@@ -193,3 +193,18 @@ def test_glass_stands_in_only_where_no_face_is_tagged(emission):
     off = stats(build(tagged=False), aim_at_glass=False)
     assert "glass_triangles_aimed_at" not in off["emission_state"]
     assert any("no portal faces" in w for w in off["warnings"])
+
+
+@pytest.mark.parametrize("emission", ["portal", "portal+adaptive"])
+def test_a_tag_that_makes_no_portal_does_not_let_the_glass_stand_in(emission):
+    """An opening frame of one sliver (area 5e-19 m², kept: only exact zeros are dropped)
+    spans no hull, so there are no portals; the scene is still tagged, so the glass does not
+    stand in for them either, and the warnings say both."""
+    scene = build(tagged=False)
+    sliver = np.array([[1.0, 0.0, 1.0], [2.0, 0.0, 1.0], [1.5, 1e-18, 1.0]])
+    scene.add_mesh(sliver, np.array([[0, 1, 2]]), material=fx.Black(), portal=[3],
+                   name="sliver_frame")
+    st = fx.Session(scene, emission=emission, rays_per_pass=1 << 12).stats()
+    assert "glass_triangles_aimed_at" not in st["emission_state"]
+    assert any("no convex hull" in w for w in st["warnings"]), st["warnings"]
+    assert any("no portal faces" in w for w in st["warnings"]), st["warnings"]
