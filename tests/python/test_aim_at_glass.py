@@ -115,11 +115,16 @@ def test_only_emission_without_portals_aims_at_glass():
     assert "glass_triangles_aimed_at" not in state(bare)
 
 
+def add_vase(scene) -> None:
+    """A glass vase of 1280 triangles: more glass than stands in for portals."""
+    scene.add_mesh(*icosphere((2.5, 2.0, 0.5), 0.2, 3), material=fx.Glass(1.52, 0.96),
+                   name="vase")
+
+
 def test_glass_of_too_many_triangles_is_not_aimed_at_and_says_so():
     """Each aimed bounce weighs every pane: a glass vase of 1280 triangles is not aimed at."""
     scene = ground_lit_room()
-    scene.add_mesh(*icosphere((2.5, 2.0, 0.5), 0.2, 3), material=fx.Glass(1.52, 0.96),
-                   name="vase")
+    add_vase(scene)
     s = fx.Session(scene, rays_per_pass=1 << 12)
     assert "glass_triangles_aimed_at" not in s.stats()["emission_state"]
     assert any("more than 256 triangles" in w for w in s.stats()["warnings"])
@@ -132,8 +137,7 @@ def test_glass_of_too_many_triangles_does_not_stand_in_for_portals(emission):
     """Untagged, with the vase: `portal` is `uniform` and `portal+adaptive` is `adaptive`, and
     both the strategy's and the glass's warnings say why."""
     scene = build(tagged=False)
-    scene.add_mesh(*icosphere((2.5, 2.0, 0.5), 0.2, 3), material=fx.Glass(1.52, 0.96),
-                   name="vase")
+    add_vase(scene)
     st = fx.Session(scene, emission=emission, rays_per_pass=1 << 12).stats()
     assert "glass_triangles_aimed_at" not in st["emission_state"]
     assert any("more than 256 triangles" in w and "tag the windows" in w
@@ -144,8 +148,7 @@ def test_glass_of_too_many_triangles_does_not_stand_in_for_portals(emission):
 def test_glass_of_too_many_triangles_on_a_tagged_scene_points_to_the_portal_strategies():
     """Tagged, `uniform` aims at no tag: the advice is a portal strategy, not tagging."""
     scene = build(tagged=True)
-    scene.add_mesh(*icosphere((2.5, 2.0, 0.5), 0.2, 3), material=fx.Glass(1.52, 0.96),
-                   name="vase")
+    add_vase(scene)
     warnings = fx.Session(scene, rays_per_pass=1 << 12).stats()["warnings"]
     glass = [w for w in warnings if "more than 256 triangles" in w]
     assert glass and "'portal' or 'portal+adaptive'" in glass[0], warnings
