@@ -43,7 +43,7 @@ double replay(RTCScene scene, const std::vector<RayRecord>& rays, int threads) {
                 rh.ray.dir_z = r.direction[2];
                 rh.ray.tnear = r.tnear;
                 rh.ray.tfar = r.tfar;
-                rh.ray.mask = 0xFFFFFFFF;
+                rh.ray.mask = r.mask;
                 rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
                 if (r.occlusion)
                     rtcOccluded1(scene, &ctx, &rh.ray);

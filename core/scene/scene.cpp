@@ -133,7 +133,8 @@ void Scene::record(Vec3 o, Vec3 d, double tnear, double tfar, bool occlusion) co
                 {float(d.x), float(d.y), float(d.z)},
                 float(tnear),
                 float(tfar),
-                occlusion};
+                occlusion,
+                occlusion ? kOpaqueMask : 0xFFFFFFFF};
     int slot = tbb::this_task_arena::current_thread_index();
     (*ray_log_)[slot].push_back(r);
 }

@@ -22,6 +22,7 @@ struct Hit {
 struct RayRecord {
     float origin[3], direction[3], tnear, tfar;
     bool occlusion;
+    unsigned mask;  // Embree's ray mask: occlusion queries look past the glass
 };
 
 class Scene {
