@@ -90,6 +90,24 @@ py::array_t<double> points_array(const std::vector<Vec3>& v) {
     return a;
 }
 
+py::dict stats_dict(const SessionStats& st) {
+    py::dict d;
+    d["passes"] = st.passes;
+    d["rays_emitted"] = st.rays_emitted;
+    d["rays_traced"] = st.rays_traced;
+    d["seconds"] = st.seconds;
+    d["rays_per_second"] = st.rays_per_second;
+    d["useful_fraction"] = st.useful_fraction;
+    d["useful_fraction_per_pass"] = st.useful_fraction_per_pass;
+    d["threads"] = st.threads;
+    d["emission"] = st.emission;
+    d["warnings"] = st.warnings;
+    py::dict state;
+    for (const auto& [k, v] : st.emission_state) state[k.c_str()] = v;
+    d["emission_state"] = state;
+    return d;
+}
+
 template <class T>
 py::array_t<T> image_array(const std::vector<T>& data, int height, int width, int channels) {
     std::vector<py::ssize_t> shape{height, width};
@@ -410,25 +428,26 @@ PYBIND11_MODULE(_core, m) {
                  auto e = s.illuminance_error();
                  return py::array_t<double>(e.size(), e.data());
              })
-        .def("stats",
-             [](const Session& s) {
-                 SessionStats st = s.stats();
-                 py::dict d;
-                 d["passes"] = st.passes;
-                 d["rays_emitted"] = st.rays_emitted;
-                 d["rays_traced"] = st.rays_traced;
-                 d["seconds"] = st.seconds;
-                 d["rays_per_second"] = st.rays_per_second;
-                 d["useful_fraction"] = st.useful_fraction;
-                 d["useful_fraction_per_pass"] = st.useful_fraction_per_pass;
-                 d["threads"] = st.threads;
-                 d["emission"] = st.emission;
-                 d["warnings"] = st.warnings;
-                 py::dict state;
-                 for (const auto& [k, v] : st.emission_state) state[k.c_str()] = v;
-                 d["emission_state"] = state;
-                 return d;
-             })
+        .def("stats", [](const Session& s) { return stats_dict(s.stats()); })
+        .def(
+            "snapshot",
+            [](const Session& s) {
+                SessionSnapshot snap;
+                {
+                    py::gil_scoped_release release;  // the film may be large; run() needs no GIL
+                    snap = s.snapshot();
+                }
+                py::dict d;
+                d["image"] = image_array(snap.frame.rgb, snap.frame.height, snap.frame.width, 3);
+                d["luminance"] =
+                    image_array(snap.frame.luminance, snap.frame.height, snap.frame.width, 1);
+                d["luminance_error"] =
+                    image_array(snap.luminance_error, snap.frame.height, snap.frame.width, 1);
+                d["stats"] = stats_dict(snap.stats);
+                return d;
+            },
+            "image(), luminance(), luminance_error() and stats() read together: from the same "
+            "passes, when another thread runs the session.")
         .def(
             "save",
             [](const Session& s, const std::string& path, double exposure) {

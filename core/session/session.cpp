@@ -410,19 +410,37 @@ void Session::update_split_flux() {
 FrameImage Session::frame() const {
     std::lock_guard<std::mutex> lock(results_mutex_);
     FrameImage f;
-    f.width = width();
-    f.height = height();
-    const std::size_t pixels = receivers_.pixel_count();
-    f.rgb.resize(3 * pixels);
-    f.luminance.resize(pixels);
-    for (std::size_t p = 0; p < pixels; ++p) {
-        const Rgb v = pixel_mean(p);
-        f.rgb[3 * p] = static_cast<float>(v.r);
-        f.rgb[3 * p + 1] = static_cast<float>(v.g);
-        f.rgb[3 * p + 2] = static_cast<float>(v.b);
-        f.luminance[p] = static_cast<float>(v.luminance());
-    }
+    read_film(&f, nullptr);
     return f;
+}
+
+void Session::read_film(FrameImage* f, std::vector<float>* err) const {
+    const std::size_t pixels = receivers_.pixel_count();
+    if (f) {
+        f->width = width();
+        f->height = height();
+        f->rgb.resize(3 * pixels);
+        f->luminance.resize(pixels);
+    }
+    if (err) err->resize(pixels);
+    // One root per pixel and no division for the error: viewers and the command line ask for
+    // it after every pass, and with three roots and six divisions it cost a fifth of a pass's
+    // time on the daylit room.
+    const double inv_forward = rays_ ? 1.0 / static_cast<double>(rays_) : 0.0,
+                 inv_direct = direct_samples_ ? 1.0 / direct_samples_ : 0.0;
+    for (std::size_t p = 0; p < pixels; ++p) {
+        if (f) {
+            const Rgb v = pixel_mean(p);
+            f->rgb[3 * p] = static_cast<float>(v.r);
+            f->rgb[3 * p + 1] = static_cast<float>(v.g);
+            f->rgb[3 * p + 2] = static_cast<float>(v.b);
+            f->luminance[p] = static_cast<float>(v.luminance());
+        }
+        if (err)
+            (*err)[p] = static_cast<float>(std::sqrt(
+                variance_of_mean(forward_.pixel(p).luminance(), forward_.pixel_sq[p], inv_forward) +
+                variance_of_mean(direct_.pixel(p).luminance(), direct_.pixel_sq[p], inv_direct)));
+    }
 }
 
 Rgb Session::pixel_mean(std::size_t p) const {
@@ -439,16 +457,8 @@ Estimate Session::sensor_estimate(std::size_t s) const {
 
 std::vector<float> Session::luminance_error() const {
     std::lock_guard<std::mutex> lock(results_mutex_);
-    std::vector<float> err(receivers_.pixel_count());
-    // One root per pixel and no division: viewers and the command line ask for this after
-    // every pass, and with three roots and six divisions it cost a fifth of a pass's time on
-    // the daylit room.
-    const double inv_forward = rays_ ? 1.0 / static_cast<double>(rays_) : 0.0,
-                 inv_direct = direct_samples_ ? 1.0 / direct_samples_ : 0.0;
-    for (std::size_t p = 0; p < err.size(); ++p)
-        err[p] = static_cast<float>(std::sqrt(
-            variance_of_mean(forward_.pixel(p).luminance(), forward_.pixel_sq[p], inv_forward) +
-            variance_of_mean(direct_.pixel(p).luminance(), direct_.pixel_sq[p], inv_direct)));
+    std::vector<float> err;
+    read_film(nullptr, &err);
     return err;
 }
 
@@ -482,6 +492,18 @@ void Session::record_rays(std::vector<std::vector<RayRecord>>* log) {
 
 SessionStats Session::stats() const {
     std::lock_guard<std::mutex> lock(results_mutex_);
+    return stats_locked();
+}
+
+SessionSnapshot Session::snapshot() const {
+    std::lock_guard<std::mutex> lock(results_mutex_);
+    SessionSnapshot s;
+    read_film(&s.frame, &s.luminance_error);
+    s.stats = stats_locked();
+    return s;
+}
+
+SessionStats Session::stats_locked() const {
     SessionStats s;
     s.passes = passes_;
     s.rays_emitted = rays_;

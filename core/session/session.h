@@ -54,6 +54,14 @@ struct SessionStats {
     std::vector<std::pair<std::string, double>> emission_state;  // what the strategy learned
 };
 
+// The film's estimates and the session's figures read together, under one lock: a reader
+// beside run() gets an image, its error and the pass count of the same passes.
+struct SessionSnapshot {
+    FrameImage frame;
+    std::vector<float> luminance_error;
+    SessionStats stats;
+};
+
 class Session {
   public:
     Session(const SceneDesc& scene, std::optional<Camera> camera, std::optional<Sensors> sensors,
@@ -83,6 +91,7 @@ class Session {
     // enter the visible scene (a count of rays, not weighted by what they carry).
     std::vector<float> ray_entries() const;
     SessionStats stats() const;
+    SessionSnapshot snapshot() const;  // frame(), luminance_error() and stats() at once
 
     // Benchmarks only: records every ray the passes trace, one vector per thread slot.
     void record_rays(std::vector<std::vector<RayRecord>>* log);
@@ -104,6 +113,10 @@ class Session {
     void update_split_flux();
     // The current estimates; the caller holds results_mutex_.
     Rgb pixel_mean(std::size_t p) const;
+    // The frame and the luminance error, either may be null, in one pass over the film;
+    // the caller holds results_mutex_.
+    void read_film(FrameImage* frame, std::vector<float>* luminance_error) const;
+    SessionStats stats_locked() const;
     // Forward plus direct light at sensor s: mean and standard error.
     Estimate sensor_estimate(std::size_t s) const;
 

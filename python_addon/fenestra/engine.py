@@ -181,10 +181,11 @@ class FenestraRenderEngine(ViewportMixin, bpy.types.RenderEngine):
             self.update_progress(budget.progress(elapsed, stats["passes"]))
             if stats["passes"] == state["shown"]:
                 return
-            state["shown"] = stats["passes"]
-            noise = self._write_result(result, session, settings)
+            snapshot = session.snapshot()  # the image, its noise and its pass count together
+            state["shown"] = snapshot["stats"]["passes"]
+            noise = self._write_result(result, snapshot, settings)
             self.update_result(result)
-            self.update_stats("", format_stats(stats, noise))
+            self.update_stats("", format_stats(snapshot["stats"], noise))
 
         try:  # whatever happens (publish raising), the worker is stopped and the result ended
             outcome = run_progressive(session, budget, self.test_break, publish)
@@ -214,12 +215,10 @@ class FenestraRenderEngine(ViewportMixin, bpy.types.RenderEngine):
         return True
 
     @staticmethod
-    def _write_result(result, session, settings) -> float:
-        """Copies the session's frame into the render result (bottom-up rows); returns the
+    def _write_result(result, snapshot: dict, settings) -> float:
+        """Copies a session's snapshot() into the render result (bottom-up rows); returns the
         relative noise estimate."""
-        luminance = session.luminance()
-        error = session.luminance_error()
-        rgb = session.image()
+        luminance, error, rgb = (snapshot[k] for k in ("luminance", "luminance_error", "image"))
         exposure = auto_exposure(luminance) if settings.use_auto_exposure else settings.exposure
         h, w = luminance.shape
         combined = np.empty((h, w, 4), dtype=np.float32)

@@ -263,12 +263,10 @@ class ViewportRender:
             session, frame, serial = self._session, self._frame, self._serial
             if session is None or frame is None:
                 return None
-            rgb = session.image()
-            luminance = session.luminance()
-            error = session.luminance_error()
+            film = session.snapshot()  # of one moment; the entries may be a pass later
             entries = session.ray_entries()
-            stats = session.stats()
-        return Snapshot(rgb, luminance, error, entries, frame, stats, serial)
+        return Snapshot(film["image"], film["luminance"], film["luminance_error"], entries, frame,
+                        film["stats"], serial)
 
     # -- the worker -----------------------------------------------------------------------
 

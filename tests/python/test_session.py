@@ -1,5 +1,5 @@
 """Session behaviour the viewport and scripts rely on: restart with a new camera, live stats
-while run() blocks in another thread, cancel."""
+while run() blocks in another thread, cancel, snapshots of one moment."""
 import pathlib
 import threading
 import time
@@ -60,3 +60,41 @@ def test_cancel_before_run_is_not_lost():
     assert s.stats()["passes"] == 0
     assert s.run(passes=1) is True
     assert s.stats()["passes"] == 1
+
+
+def test_a_snapshot_beside_run_is_of_one_moment():
+    """snapshot() reads the image, its error and the stats under one lock: taken while run()
+    works in another thread, every snapshot is bit for bit the film of a same-seed session
+    after the snapshot's pass count. (Separate reads, stats() then image(), luminance() and
+    luminance_error(), mixed two passes about once a pass here.)"""
+    scene = fx.load_scene(str(SCENE))
+    camera = fx.Camera((4.6, 3.7, 1.6), (1.5, 0.0, 1.1), fov=75, width=64, height=48)
+    options = dict(camera=camera, seed=3, threads=2, rays_per_pass=1 << 12)
+    s = fx.Session(scene, **options)
+    worker = threading.Thread(target=lambda: s.run(passes=12))
+    worker.start()
+    snapshots = []
+    while worker.is_alive():
+        snapshots.append(s.snapshot())
+    worker.join()
+    snapshots.append(s.snapshot())
+    counts = {snap["stats"]["passes"] for snap in snapshots}
+    assert len(counts) >= 2 and max(counts) == 12  # some taken before the end, and the end
+    reference = fx.Session(scene, **options)
+    for passes in range(13):
+        expected = (reference.image(), reference.luminance(), reference.luminance_error())
+        for snap in (x for x in snapshots if x["stats"]["passes"] == passes):
+            got = (snap["image"], snap["luminance"], snap["luminance_error"])
+            assert all(np.array_equal(a, b) for a, b in zip(got, expected)), passes
+            assert snap["stats"]["rays_emitted"] == reference.stats()["rays_emitted"]
+        reference.run(passes=1)
+
+
+def test_a_snapshot_of_sensors_only_has_empty_images():
+    scene = fx.load_scene(str(SCENE))
+    scene.camera = None  # else the scene's camera stands in
+    s = fx.Session(scene, seed=1, rays_per_pass=1 << 12)
+    s.run(passes=1)
+    snap = s.snapshot()
+    assert snap["image"].shape == (0, 0, 3) and snap["luminance"].size == 0
+    assert snap["stats"]["passes"] == 1
