@@ -434,7 +434,9 @@ PYBIND11_MODULE(_core, m) {
             [](const Session& s) {
                 SessionSnapshot snap;
                 {
-                    py::gil_scoped_release release;  // the film may be large; run() needs no GIL
+                    // Waiting for a pass's end and reading the film need no GIL: other Python
+                    // threads go on meanwhile.
+                    py::gil_scoped_release release;
                     snap = s.snapshot();
                 }
                 py::dict d;
@@ -443,11 +445,14 @@ PYBIND11_MODULE(_core, m) {
                     image_array(snap.frame.luminance, snap.frame.height, snap.frame.width, 1);
                 d["luminance_error"] =
                     image_array(snap.luminance_error, snap.frame.height, snap.frame.width, 1);
+                d["ray_entries"] =
+                    image_array(snap.ray_entries, snap.frame.height, snap.frame.width, 1);
                 d["stats"] = stats_dict(snap.stats);
                 return d;
             },
-            "image(), luminance(), luminance_error() and stats() read together: from the same "
-            "passes, when another thread runs the session.")
+            "{'image', 'luminance', 'luminance_error', 'ray_entries', 'stats'}: what those "
+            "methods return, read together, so of the same passes while another thread runs "
+            "the session.")
         .def(
             "save",
             [](const Session& s, const std::string& path, double exposure) {

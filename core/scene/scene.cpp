@@ -128,13 +128,13 @@ Vec3 Scene::vertex(uint32_t triangle, int k) const {
     return {v[0], v[1], v[2]};
 }
 
-void Scene::record(Vec3 o, Vec3 d, double tnear, double tfar, bool occlusion) const {
+void Scene::record(Vec3 o, Vec3 d, double tnear, double tfar, bool occlusion, unsigned mask) const {
     RayRecord r{{float(o.x), float(o.y), float(o.z)},
                 {float(d.x), float(d.y), float(d.z)},
                 float(tnear),
                 float(tfar),
                 occlusion,
-                occlusion ? kOpaqueMask : 0xFFFFFFFF};
+                mask};
     int slot = tbb::this_task_arena::current_thread_index();
     (*ray_log_)[slot].push_back(r);
 }
@@ -150,7 +150,7 @@ Hit Scene::hit_at(Vec3 o, Vec3 d, float t, uint32_t triangle) const {
 }
 
 Hit Scene::intersect(Vec3 o, Vec3 d, double tnear, double tfar) const {
-    if (ray_log_) record(o, d, tnear, tfar, false);
+    if (ray_log_) record(o, d, tnear, tfar, false, kAllMasks);
     return closest_hit(rtc_scene_.get(), o, d, tnear, tfar);
 }
 
@@ -173,7 +173,7 @@ double Scene::transmittance(Vec3 o, Vec3 d, double distance) const {
     // blocks, the panes alone on the small glass_scene_. (The panes first was slower: on
     // `house` most sensor rays are blocked.) The glass walk's rays are not logged: the
     // benchmark replays the occlusion ray, and the engine pays for the walk.
-    if (ray_log_) record(o, d, 0.0, tfar, true);
+    if (ray_log_) record(o, d, 0.0, tfar, true, kOpaqueMask);
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     RTCRay ray = embree_ray(o, d, 0.0, tfar).ray;
@@ -205,7 +205,7 @@ void Scene::transmittance(Vec3 o, const Vec3* dirs, const double* distances, int
         valid[k] = k < n ? -1 : 0;
         if (k >= n) continue;
         tfar[k] = shadow_far(distances[k]);
-        if (ray_log_) record(o, dirs[k], 0.0, tfar[k], true);
+        if (ray_log_) record(o, dirs[k], 0.0, tfar[k], true, kOpaqueMask);
         set_lane(ray, k, o, dirs[k], 0.0f);
         ray.tfar[k] = static_cast<float>(tfar[k]);
         ray.mask[k] = kOpaqueMask;
@@ -256,7 +256,7 @@ void Scene::trace_through_glass(Vec3 o, const Vec3* dirs, int n, ThroughGlass* w
         const float tnear = crossing ? static_cast<float>(epsilon_) : 0.0f;
         for (int k = 0; k < n; ++k) {
             if (!valid[k]) continue;
-            if (ray_log_) record(origins[k], dirs[k], tnear, kInfinity, false);
+            if (ray_log_) record(origins[k], dirs[k], tnear, kInfinity, false, kAllMasks);
             set_lane(rh.ray, k, origins[k], dirs[k], tnear);
             rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
         }
@@ -307,7 +307,7 @@ void Scene::intersect(const Vec3* origins, const Vec3* dirs, int n, Hit* hits) c
     for (int k = 0; k < kPacket; ++k) {
         valid[k] = k < n ? -1 : 0;
         if (k >= n) continue;
-        if (ray_log_) record(origins[k], dirs[k], 0.0, kInfinity, false);
+        if (ray_log_) record(origins[k], dirs[k], 0.0, kInfinity, false, kAllMasks);
         set_lane(rh.ray, k, origins[k], dirs[k], 0.0f);
         rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
     }

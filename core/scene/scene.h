@@ -22,7 +22,7 @@ struct Hit {
 struct RayRecord {
     float origin[3], direction[3], tnear, tfar;
     bool occlusion;
-    unsigned mask;  // Embree's ray mask: occlusion queries look past the glass
+    unsigned mask;  // Embree's: the engine's occlusion queries look past the glass
 };
 
 class Scene {
@@ -85,8 +85,9 @@ class Scene {
   private:
     // Embree geometry masks: glass is its own geometry, so a shadow ray can ask whether
     // anything opaque blocks it with one occlusion query and leave the panes to glass_scene_.
-    static constexpr unsigned kOpaqueMask = 1, kGlassMask = 2;
-    void record(Vec3 o, Vec3 d, double tnear, double tfar, bool occlusion) const;
+    static constexpr unsigned kOpaqueMask = 1, kGlassMask = 2, kAllMasks = 0xFFFFFFFF;
+    // Logs a ray as cast, with the mask it was cast with.
+    void record(Vec3 o, Vec3 d, double tnear, double tfar, bool occlusion, unsigned mask) const;
     // The scene's triangle behind Embree's (geometry, primitive) of a hit.
     uint32_t triangle_of(unsigned geometry, unsigned primitive) const {
         return geometry_triangles_[geometry][primitive];

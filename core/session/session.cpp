@@ -464,6 +464,10 @@ std::vector<float> Session::luminance_error() const {
 
 std::vector<float> Session::ray_entries() const {
     std::lock_guard<std::mutex> lock(results_mutex_);
+    return ray_entries_locked();
+}
+
+std::vector<float> Session::ray_entries_locked() const {
     std::vector<float> out(receivers_.pixel_count());
     const double per_ray = rays_ ? 1.0 / rays_ : 0.0;
     for (std::size_t p = 0; p < out.size(); ++p)
@@ -499,6 +503,7 @@ SessionSnapshot Session::snapshot() const {
     std::lock_guard<std::mutex> lock(results_mutex_);
     SessionSnapshot s;
     read_film(&s.frame, &s.luminance_error);
+    s.ray_entries = ray_entries_locked();
     s.stats = stats_locked();
     return s;
 }

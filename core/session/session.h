@@ -1,7 +1,7 @@
 #pragma once
 // A progressive render: passes of forward rays on all cores, plus the light gathered from the
 // receiving side, accumulated into the film and the sensors. Results can be read while a
-// pass runs in another thread.
+// pass runs in another thread; snapshot() reads several of one moment.
 #include <tbb/task_arena.h>
 
 #include <atomic>
@@ -55,10 +55,10 @@ struct SessionStats {
 };
 
 // The film's estimates and the session's figures read together, under one lock: a reader
-// beside run() gets an image, its error and the pass count of the same passes.
+// beside run() gets an image, its error, its ray entries and the pass count of the same passes.
 struct SessionSnapshot {
     FrameImage frame;
-    std::vector<float> luminance_error;
+    std::vector<float> luminance_error, ray_entries;
     SessionStats stats;
 };
 
@@ -91,7 +91,7 @@ class Session {
     // enter the visible scene (a count of rays, not weighted by what they carry).
     std::vector<float> ray_entries() const;
     SessionStats stats() const;
-    SessionSnapshot snapshot() const;  // frame(), luminance_error() and stats() at once
+    SessionSnapshot snapshot() const;  // frame(), luminance_error(), ray_entries(), stats()
 
     // Benchmarks only: records every ray the passes trace, one vector per thread slot.
     void record_rays(std::vector<std::vector<RayRecord>>* log);
@@ -116,6 +116,8 @@ class Session {
     // The frame and the luminance error, either may be null, in one pass over the film;
     // the caller holds results_mutex_.
     void read_film(FrameImage* frame, std::vector<float>* luminance_error) const;
+    // ray_entries() and stats(); the caller holds results_mutex_.
+    std::vector<float> ray_entries_locked() const;
     SessionStats stats_locked() const;
     // Forward plus direct light at sensor s: mean and standard error.
     Estimate sensor_estimate(std::size_t s) const;

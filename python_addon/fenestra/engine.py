@@ -218,7 +218,8 @@ class FenestraRenderEngine(ViewportMixin, bpy.types.RenderEngine):
     def _write_result(result, snapshot: dict, settings) -> float:
         """Copies a session's snapshot() into the render result (bottom-up rows); returns the
         relative noise estimate."""
-        luminance, error, rgb = (snapshot[k] for k in ("luminance", "luminance_error", "image"))
+        luminance, error = snapshot["luminance"], snapshot["luminance_error"]
+        rgb = snapshot["image"]
         exposure = auto_exposure(luminance) if settings.use_auto_exposure else settings.exposure
         h, w = luminance.shape
         combined = np.empty((h, w, 4), dtype=np.float32)

@@ -263,10 +263,9 @@ class ViewportRender:
             session, frame, serial = self._session, self._frame, self._serial
             if session is None or frame is None:
                 return None
-            film = session.snapshot()  # of one moment; the entries may be a pass later
-            entries = session.ray_entries()
-        return Snapshot(film["image"], film["luminance"], film["luminance_error"], entries, frame,
-                        film["stats"], serial)
+            film = session.snapshot()  # all of one moment, while the worker runs passes
+        return Snapshot(film["image"], film["luminance"], film["luminance_error"],
+                        film["ray_entries"], frame, film["stats"], serial)
 
     # -- the worker -----------------------------------------------------------------------
 

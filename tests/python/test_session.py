@@ -63,31 +63,38 @@ def test_cancel_before_run_is_not_lost():
 
 
 def test_a_snapshot_beside_run_is_of_one_moment():
-    """snapshot() reads the image, its error and the stats under one lock: taken while run()
-    works in another thread, every snapshot is bit for bit the film of a same-seed session
-    after the snapshot's pass count. (Separate reads, stats() then image(), luminance() and
-    luminance_error(), mixed two passes about once a pass here.)"""
+    """snapshot() reads the image, its error, the ray entries and the stats under one lock:
+    taken while run() works in another thread, every snapshot is bit for bit the film of a
+    same-seed session after the snapshot's pass count. (Separate reads, stats() then image(),
+    luminance() and luminance_error(), mixed two passes about once a pass here.)"""
     scene = fx.load_scene(str(SCENE))
     camera = fx.Camera((4.6, 3.7, 1.6), (1.5, 0.0, 1.1), fov=75, width=64, height=48)
     options = dict(camera=camera, seed=3, threads=2, rays_per_pass=1 << 12)
-    s = fx.Session(scene, **options)
-    worker = threading.Thread(target=lambda: s.run(passes=12))
-    worker.start()
-    snapshots = []
-    while worker.is_alive():
-        snapshots.append(s.snapshot())
-    worker.join()
-    snapshots.append(s.snapshot())
-    counts = {snap["stats"]["passes"] for snap in snapshots}
-    assert len(counts) >= 2 and max(counts) == 12  # some taken before the end, and the end
+    passes = 48
     reference = fx.Session(scene, **options)
-    for passes in range(13):
-        expected = (reference.image(), reference.luminance(), reference.luminance_error())
-        for snap in (x for x in snapshots if x["stats"]["passes"] == passes):
-            got = (snap["image"], snap["luminance"], snap["luminance_error"])
-            assert all(np.array_equal(a, b) for a, b in zip(got, expected)), passes
-            assert snap["stats"]["rays_emitted"] == reference.stats()["rays_emitted"]
+    expected = []
+    for _ in range(passes + 1):
+        expected.append((reference.image(), reference.luminance(), reference.luminance_error(),
+                         reference.ray_entries(), reference.stats()["rays_emitted"]))
         reference.run(passes=1)
+
+    def check(snap):
+        done = snap["stats"]["passes"]
+        image, luminance, error, entries, rays = expected[done]
+        got = (snap["image"], snap["luminance"], snap["luminance_error"], snap["ray_entries"])
+        assert all(np.array_equal(a, b) for a, b in zip(got, (image, luminance, error, entries)))
+        assert snap["stats"]["rays_emitted"] == rays
+        return done
+
+    s = fx.Session(scene, **options)
+    worker = threading.Thread(target=lambda: s.run(passes=passes))
+    worker.start()
+    seen = set()
+    while worker.is_alive():
+        seen.add(check(s.snapshot()))
+    worker.join()
+    seen.add(check(s.snapshot()))
+    assert len(seen) >= 2 and max(seen) == passes  # some taken before the end, and the end
 
 
 def test_a_snapshot_of_sensors_only_has_empty_images():
@@ -96,5 +103,6 @@ def test_a_snapshot_of_sensors_only_has_empty_images():
     s = fx.Session(scene, seed=1, rays_per_pass=1 << 12)
     s.run(passes=1)
     snap = s.snapshot()
-    assert snap["image"].shape == (0, 0, 3) and snap["luminance"].size == 0
+    assert snap["image"].shape == (0, 0, 3)
+    assert snap["luminance"].shape == snap["luminance_error"].shape == (0, 0)
     assert snap["stats"]["passes"] == 1
