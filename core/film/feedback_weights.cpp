@@ -30,6 +30,12 @@ double weighted_variance(const std::vector<double>& w, const std::vector<double>
 
 }  // namespace
 
+void FeedbackWeights::clear() {
+    std::fill(pixel.begin(), pixel.end(), 0.0);
+    std::fill(sensor.begin(), sensor.end(), 0.0);
+    ready = false;
+}
+
 FeedbackWeights FeedbackWeights::relative(const std::vector<double>& luminance,
                                           const std::vector<double>& illuminance,
                                           const std::vector<double>& luminance_variance,

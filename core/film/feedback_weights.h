@@ -19,6 +19,7 @@ struct FeedbackWeights {
 
     // All zero, not ready: no feedback until there is an estimate to weigh it by.
     FeedbackWeights(std::size_t pixels, std::size_t sensors) : pixel(pixels), sensor(sensors) {}
+    void clear();  // as constructed, in place
     // From the current estimates, luminance per pixel and illuminance per sensor, and the
     // variance of each per forward ray. Where either group has no variance yet, a sensor
     // counts as many pixels as there are per sensor.

@@ -13,15 +13,17 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 SCENE = ROOT / "scenes/daylit_room/daylit_room.fenestra.json"
 
 
-@pytest.mark.parametrize("first_width, first_height", [(None, None), (1280, 720)])
+@pytest.mark.parametrize("first_width, first_height", [(None, None), (1280, 720), (48, 36)])
 def test_restart_with_a_new_camera_equals_a_fresh_session(first_width, first_height):
     """Same seed and threads: a restarted session repeats a fresh one bit for bit. Also from
     a film so large that it had fewer chunks (2 instead of 8 on 2 threads): restart sizes them
-    anew. With the fixed roulette: restart keeps what the learned one learned, by design."""
+    anew; and from a film of the same size seen from elsewhere (a new view in the viewport),
+    whose buffers restart zeroes in place. With the fixed roulette: restart keeps what the
+    learned one learned, by design."""
     scene = fx.load_scene(str(SCENE))
     other = fx.Camera((1.0, 3.5, 1.5), (4.0, 0.0, 1.0), fov=60, width=48, height=36)
     first = None if first_width is None else fx.Camera(
-        (1.0, 3.5, 1.5), (4.0, 0.0, 1.0), fov=60, width=first_width, height=first_height)
+        (4.5, 0.5, 2.0), (1.0, 3.5, 0.5), fov=60, width=first_width, height=first_height)
     s = fx.Session(scene, camera=first, seed=5, threads=2, rays_per_pass=1 << 14,
                    learned_roulette=False)
     s.run(passes=1 if first else 3)
