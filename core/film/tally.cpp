@@ -34,6 +34,17 @@ void Tally::drain(Tally& o) {
     o.useful = o.traced = 0;
 }
 
+void Tally::clear_touched() {
+    for (uint32_t p : touched) {
+        std::fill_n(&pixel_rgb[3 * p], 3, 0.0);
+        pixel_sq[p] = entries[p] = 0.0;
+    }
+    touched.clear();
+    std::fill(sensor_sum.begin(), sensor_sum.end(), 0.0);
+    std::fill(sensor_sq.begin(), sensor_sq.end(), 0.0);
+    useful = traced = 0;
+}
+
 Estimate estimate(double sum, double sum_sq, double n) {
     if (n <= 0) return {};
     return {sum / n, std::sqrt(variance_per_sample(sum, sum_sq, n) / n)};

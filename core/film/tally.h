@@ -40,6 +40,8 @@ struct alignas(64) Tally {
     // Adds a tally whose pixels are zero but for its touched ones (as fold_into fills it), and
     // clears it: all of its sensors, its touched pixels only.
     void drain(Tally& other);
+    // clear() for such a tally, visiting its touched pixels only.
+    void clear_touched();
     Rgb pixel(std::size_t i) const {
         return {pixel_rgb[3 * i], pixel_rgb[3 * i + 1], pixel_rgb[3 * i + 2]};
     }

@@ -118,10 +118,12 @@ void Session::restart(std::optional<Camera> camera) {
 void Session::reset_results() {
     const std::size_t pixels = receivers_.pixel_count(), sensors_n = receivers_.sensors.size();
     const int chunks = chunk_count(arena_.max_concurrency(), pixels, sensors_n);
+    // The buffers are flat, so the pixel count decides (the chunk count follows from it).
     if (forward_.pixel_sq.size() == pixels && chunk_tallies_.size() == std::size_t(chunks)) {
         // The same film (a new view): the chunk tallies and the direct stage are empty
-        // between passes (drained or cleared), so only the sums need zeroing. A restart at
-        // 1920 x 1080 took 240-370 ms when it rebuilt them all, 7-9 ms so.
+        // between passes (drained, or cleared by a discarded pass), so only the sums need
+        // zeroing. A restart at 1920 x 1080 took 235-376 ms rebuilding them all; zeroing in
+        // place, 7-9 ms.
         forward_.clear();
         direct_.clear();
         feedback_weights_.clear();
@@ -260,10 +262,12 @@ bool Session::run_pass(const std::function<bool()>& stop) {
             },
             tbb::simple_partitioner());
     });
-    // A discarded pass leaves the chunk tallies empty for the next one.
+    // A discarded pass leaves the chunk tallies and the stage empty, as a finished one does:
+    // the next pass and restart() rely on it. Workers stop between rays, so every pixel
+    // written is listed (a full clear at 1920 x 1080 was 250 MB of zeros at every view change).
     auto discard = [&] {
-        for (Tally& t : chunk_tallies_) t.clear();
-        direct_stage_.clear();  // part of a direct pass may be in it
+        for (Tally& t : chunk_tallies_) t.clear_touched();
+        direct_stage_.clear_touched();  // part of a direct pass may be in it
         for (auto& r : chunk_guide_records_) r.clear();
         for (auto& f : chunk_importance_) f.clear();
         for (auto& f : chunk_feedback_) f.clear();

@@ -13,29 +13,72 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 SCENE = ROOT / "scenes/daylit_room/daylit_room.fenestra.json"
 
 
-@pytest.mark.parametrize("first_width, first_height", [(None, None), (1280, 720), (48, 36)])
+def _abandon_a_pass(session):
+    """Cancels a pass under way in another thread, as a view change in the viewport does;
+    a few tries, for one that the cancel lands in."""
+    for _ in range(20):
+        outcome = []
+        worker = threading.Thread(target=lambda: outcome.append(session.run(passes=1)))
+        worker.start()
+        time.sleep(0.001)
+        session.cancel()
+        worker.join()
+        session.run(passes=0)  # takes up a cancel that came after the pass had ended
+        if outcome == [False]:
+            return
+
+
+def _same_results(a, b):
+    for read in ("luminance", "luminance_error", "illuminance", "illuminance_error",
+                 "ray_entries"):
+        assert np.array_equal(getattr(a, read)(), getattr(b, read)()), read
+    for figure in ("passes", "rays_emitted", "rays_traced", "useful_fraction"):
+        assert a.stats()[figure] == b.stats()[figure], figure
+
+
+@pytest.mark.parametrize("first_width, first_height",
+                         [(None, None), (1280, 720), (48, 36), (36, 48)])
 def test_restart_with_a_new_camera_equals_a_fresh_session(first_width, first_height):
     """Same seed and threads: a restarted session repeats a fresh one bit for bit. Also from
     a film so large that it had fewer chunks (2 instead of 8 on 2 threads): restart sizes them
-    anew; and from a film of the same size seen from elsewhere (a new view in the viewport),
-    whose buffers restart zeroes in place. With the fixed roulette: restart keeps what the
-    learned one learned, by design."""
+    anew; and from a film of as many pixels seen from elsewhere (a new view in the viewport),
+    whose sums restart zeroes in place. Before the restart a pass is cancelled under way,
+    as a view change does. With the fixed roulette: restart keeps what the learned one
+    learned."""
     scene = fx.load_scene(str(SCENE))
     other = fx.Camera((1.0, 3.5, 1.5), (4.0, 0.0, 1.0), fov=60, width=48, height=36)
     first = None if first_width is None else fx.Camera(
         (4.5, 0.5, 2.0), (1.0, 3.5, 0.5), fov=60, width=first_width, height=first_height)
-    s = fx.Session(scene, camera=first, seed=5, threads=2, rays_per_pass=1 << 14,
-                   learned_roulette=False)
+    options = dict(seed=5, threads=2, rays_per_pass=1 << 14, learned_roulette=False)
+    s = fx.Session(scene, camera=first, **options)
     s.run(passes=1 if first else 3)
+    _abandon_a_pass(s)
     s.restart(other)
     s.run(passes=4)
-    fresh = fx.Session(scene, camera=other, seed=5, threads=2, rays_per_pass=1 << 14,
-                       learned_roulette=False)
+    fresh = fx.Session(scene, camera=other, **options)
     fresh.run(passes=4)
-    assert s.stats()["passes"] == 4
-    assert np.array_equal(s.luminance(), fresh.luminance())
-    assert np.array_equal(s.illuminance(), fresh.illuminance())
-    assert np.array_equal(s.ray_entries(), fresh.ray_entries())  # reset with the other sums
+    _same_results(s, fresh)
+
+
+def test_restart_in_place_equals_restart_through_fresh_buffers():
+    """A film of the same size is zeroed in place, one of another size made anew: with what
+    the strategy, the guide and the roulette learned kept, both lead to the same session
+    (the feedback weights, made from the film, start over in both)."""
+    scene = fx.load_scene(str(SCENE))
+    first = fx.Camera((4.5, 0.5, 2.0), (1.0, 3.5, 0.5), fov=60, width=48, height=36)
+    other = fx.Camera((1.0, 3.5, 1.5), (4.0, 0.0, 1.0), fov=60, width=48, height=36)
+    larger = fx.Camera((1.0, 3.5, 1.5), (4.0, 0.0, 1.0), fov=60, width=64, height=48)
+    options = dict(emission="adaptive", guiding=True, seed=7, threads=2, rays_per_pass=1 << 14)
+    in_place, through = fx.Session(scene, camera=first, **options), \
+        fx.Session(scene, camera=first, **options)
+    for s in (in_place, through):
+        s.run(passes=3)
+    in_place.restart(other)
+    through.restart(larger)
+    through.restart(other)
+    for s in (in_place, through):
+        s.run(passes=4)
+    _same_results(in_place, through)
 
 
 def test_stats_are_live_during_run_and_cancel_is_prompt():
