@@ -82,7 +82,7 @@ Session::Session(const SceneDesc& scene, std::optional<Camera> camera,
       tracer_(scene_, receivers_, guide_ ? &*guide_ : nullptr, aimed_at()),
       direct_light_(sources_, receivers_, options_.sky_samples),
       arena_(arena_threads(options_.threads)),
-      feedback_weights_(receivers_.pixel_count(), receivers_.sensors.size()) {
+      feedback_weights_(0, 0) {  // sized, like the film, by reset_results()
     if (options_.rays_per_pass == 0) throw std::invalid_argument("rays_per_pass must be positive");
     if (options_.sky_samples <= 0) throw std::invalid_argument("sky_samples must be positive");
     if (options_.direct_passes <= 0) throw std::invalid_argument("direct_passes must be positive");
