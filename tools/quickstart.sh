@@ -10,7 +10,7 @@ tools/setup.sh
 tools/install_blender_addon.sh
 seconds="${FENESTRA_SECONDS:-20}"
 mkdir -p out
-FENESTRA_SECONDS="$seconds" blender -b scenes/inner_room/inner_room.blend --addons fenestra \
+FENESTRA_SECONDS="$seconds" blender -b --addons fenestra scenes/inner_room/inner_room.blend \
   --python-exit-code 1 --python-expr '
 import os, bpy
 scene = bpy.context.scene

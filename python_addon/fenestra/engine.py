@@ -157,9 +157,6 @@ class FenestraRenderEngine(ViewportMixin, bpy.types.RenderEngine):
             self.report({"WARNING"}, f"Fenestra: {message}")
         if self._cancelled_before("the export"):
             return
-        if scene.render.use_border:
-            self.report({"WARNING"}, "Fenestra: render region (border) is ignored")
-
         self.update_stats("", f"Fenestra: building ({exported.triangle_count} triangles)")
         try:
             session = _core.Session(exported.scene, camera=exported.camera,
@@ -170,8 +167,8 @@ class FenestraRenderEngine(ViewportMixin, bpy.types.RenderEngine):
         if self._cancelled_before("the scene build"):
             return
 
-        width, height = session.width, session.height
-        result = self.begin_result(0, 0, width, height, layer=layer_name)
+        region = render_region(scene.render, session.width, session.height)
+        result = self.begin_result(0, 0, region[2], region[3], layer=layer_name)
         budget = Budget(settings.time_limit, settings.pass_limit)
         state = {"shown": -1, "start": time.monotonic()}
 
@@ -183,7 +180,7 @@ class FenestraRenderEngine(ViewportMixin, bpy.types.RenderEngine):
                 return
             snapshot = session.snapshot()  # the image, its noise and its pass count together
             state["shown"] = snapshot["stats"]["passes"]
-            noise = self._write_result(result, snapshot, settings)
+            noise = self._write_result(result, snapshot, settings, region)
             self.update_result(result)
             self.update_stats("", format_stats(snapshot["stats"], noise))
 
@@ -215,23 +212,37 @@ class FenestraRenderEngine(ViewportMixin, bpy.types.RenderEngine):
         return True
 
     @staticmethod
-    def _write_result(result, snapshot: dict, settings) -> float:
-        """Copies a session's snapshot() into the render result (bottom-up rows); returns the
-        relative noise estimate."""
+    def _write_result(result, snapshot: dict, settings, region: tuple[int, int, int, int]) -> float:
+        """Copies the render region of a session's snapshot() into the render result (bottom-up
+        rows); returns the whole film's relative noise estimate."""
         luminance, error = snapshot["luminance"], snapshot["luminance_error"]
         rgb = snapshot["image"]
+        # From the whole film, so that a region is as bright as in the full render.
         exposure = auto_exposure(luminance) if settings.use_auto_exposure else settings.exposure
-        h, w = luminance.shape
+        x, y, w, h = region
+        rows, cols = slice(y, y + h), slice(x, x + w)
         combined = np.empty((h, w, 4), dtype=np.float32)
-        combined[..., :3] = rgb * np.float32(exposure)
+        combined[..., :3] = rgb[::-1][rows, cols] * np.float32(exposure)
         combined[..., 3] = 1.0
         passes = result.layers[0].passes
-        for name, pixels, channels in (("Combined", combined, 4), ("Luminance", luminance, 1),
-                                       ("Noise", error, 1)):
+        for name, pixels, channels in (("Combined", combined, 4),
+                                       ("Luminance", luminance[::-1][rows, cols], 1),
+                                       ("Noise", error[::-1][rows, cols], 1)):
             render_pass = passes.find_by_name(name, "")
             if render_pass is not None:
-                render_pass.rect.foreach_set(pixels[::-1].reshape(-1, channels))
+                render_pass.rect.foreach_set(np.ascontiguousarray(pixels).reshape(-1, channels))
         return relative_noise(luminance, error)
+
+
+def render_region(render, width: int, height: int) -> tuple[int, int, int, int]:
+    """The render region (border) in film pixels, bottom-up: (x, y, width, height); the whole
+    film without one. Blender's render result covers the region alone, from its corner. The
+    light tracer renders the whole view either way: forward rays land anywhere."""
+    if not render.use_border:
+        return 0, 0, width, height
+    x0, x1 = int(render.border_min_x * width), int(render.border_max_x * width)
+    y0, y1 = int(render.border_min_y * height), int(render.border_max_y * height)
+    return x0, y0, x1 - x0, y1 - y0
 
 
 def get_panels():

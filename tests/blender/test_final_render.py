@@ -16,12 +16,18 @@ pytestmark = pytest.mark.blender
 PASSES, SEED, THREADS, RAYS = 6, 5, 2, 1 << 14
 
 
-def make_blend(directory, exposure=None, passes=PASSES, time_limit=0.0):
+def make_blend(directory, exposure=None, passes=PASSES, time_limit=0.0, border=None,
+               crop=False):
     import bpy
     bpy.ops.wm.read_homefile(use_empty=True)
     scene = scenes.build_blender(bpy.context.scene, passes=passes, rays_per_pass=RAYS,
                                  threads=THREADS, seed=SEED)
     scene.fenestra.time_limit = time_limit
+    if border is not None:
+        render = scene.render
+        render.use_border, render.use_crop_to_border = True, crop
+        (render.border_min_x, render.border_max_x), (render.border_min_y,
+                                                     render.border_max_y) = border
     if exposure is not None:
         scene.fenestra.use_auto_exposure = False
         scene.fenestra.exposure = exposure
@@ -74,6 +80,35 @@ def test_final_render_exr_is_absolute(addon, tmp_path, user_scripts):
     # The header line (update_stats): pass, rays/s, noise, useful fraction of the last pass.
     passes = [int(m[1]) for m in HEADER.finditer(run.stdout)]
     assert passes and passes[-1] == PASSES, run.stdout
+
+
+@pytest.mark.parametrize("crop", [True, False])
+def test_a_render_region_is_that_part_of_the_full_render(addon, tmp_path, user_scripts, crop):
+    """A render region (border): the frame holds that part of the film, exposed as the whole,
+    cropped to it or in its place in the full frame. The bounds are not whole pixels."""
+    blend = make_blend(tmp_path, exposure=0.25, border=((0.2, 0.71), (0.13, 0.5)), crop=crop)
+    run = run_blender(["-b", str(blend), "--addons", "fenestra", "-E", "FENESTRA", "-f", "1"],
+                      user_scripts)
+    assert run.returncode == 0 and "Traceback" not in run.stderr, run.stdout + run.stderr
+    channels = read_exr(tmp_path / "frame_0001.exr")
+    lum = channels["ViewLayer.Luminance.X"]
+    rgb = np.dstack([channels[f"ViewLayer.Combined.{c}"] for c in "RGB"])
+
+    direct, camera, sensors = scenes.build_fx()
+    session = fx.Session(direct, camera=camera, sensors=sensors, seed=SEED, threads=THREADS,
+                         rays_per_pass=RAYS, emission=scenes.EMISSION)
+    session.run(passes=PASSES)
+    # Pixels 12-45 of 64 across, 6-24 of 48 up from the bottom: rows 24-42 from the top.
+    x0, x1, top, bottom = 12, 45, scenes.HEIGHT - 24, scenes.HEIGHT - 6
+    part = np.s_[top:bottom, x0:x1]
+    expected_lum, expected_rgb = session.luminance()[part], session.image()[part] * 0.25
+    if crop:
+        assert lum.shape == (bottom - top, x1 - x0)
+    else:
+        assert lum.shape == (scenes.HEIGHT, scenes.WIDTH)
+        lum, rgb = lum[part], rgb[part]
+    np.testing.assert_allclose(lum, expected_lum, rtol=1e-6, atol=1e-6)
+    np.testing.assert_allclose(rgb, expected_rgb, rtol=1e-6, atol=1e-6)
 
 
 def test_auto_exposure(addon, tmp_path, user_scripts):
