@@ -357,6 +357,21 @@ PYBIND11_MODULE(_core, m) {
         .def("save", [](const SceneDesc& s, const std::string& path) { save_scene(s, path); });
     m.def(
         "load_scene", [](const std::string& path) { return load_scene(path); }, py::arg("path"));
+    m.def(
+        "auto_exposure",
+        [](const py::object& luminance) {
+            py::array a = as_array(luminance, "luminance");
+            check_kind(a, "luminance", "fiu");
+            if (a.ndim() != 2)
+                throw py::value_error("luminance must have shape (height, width), got " +
+                                      shape_of(a));
+            auto y = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(a);
+            const int h = static_cast<int>(a.shape(0)), w = static_cast<int>(a.shape(1));
+            return auto_exposure(std::vector<float>(y.data(), y.data() + y.size()), w, h);
+        },
+        py::arg("luminance"),
+        "The exposure save() picks for a PNG: maps the log-average luminance, over blocks of "
+        "pixels, to middle grey 0.18.");
 
     py::class_<Session>(m, "Session")
         .def(py::init([](const SceneDesc& scene, std::optional<Camera> camera,

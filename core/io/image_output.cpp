@@ -105,22 +105,6 @@ void write_exr(const FrameImage& image, const std::string& path) {
 // ---------------------------------------------------------------------------------------------
 // Tone-mapped output
 
-// Exposure that maps the log-average (geometric mean) of the positive Y values to 0.18,
-// Reinhard's "key" for an average scene. A black image gets 1 so nothing divides by zero.
-double auto_exposure(const FrameImage& image) {
-    double log_sum = 0;
-    size_t count = 0;
-    for (float y : image.luminance) {
-        if (y > 0.0f && std::isfinite(y)) {
-            log_sum += std::log(double(y));
-            ++count;
-        }
-    }
-    if (count == 0) return 1.0;
-    const double log_average = std::exp(log_sum / double(count));
-    return 0.18 / log_average;
-}
-
 // Extended Reinhard curve per channel, c (1 + c / W²) / (1 + c), with white point W = 16
 // (about 6.5 stops above middle grey). It is linear near black, compresses highlights
 // smoothly instead of clipping them, and reaches exactly 1 at W. Per-channel application
@@ -134,7 +118,7 @@ float tone_curve(float c) {
 
 void write_tone_mapped(const FrameImage& image, const std::string& path, double exposure) {
     const int w = image.width, h = image.height;
-    if (!(exposure > 0) || !std::isfinite(exposure)) exposure = auto_exposure(image);
+    if (exposure == 0) exposure = auto_exposure(image.luminance, w, h);
     const float k = float(exposure);
 
     const size_t n = size_t(w) * size_t(h);
@@ -331,8 +315,36 @@ void write_false_colour_impl(const FrameImage& image, const std::string& path, d
 
 }  // namespace
 
+double auto_exposure(const std::vector<float>& luminance, int width, int height) {
+    if (width < 0 || height < 0 || luminance.size() != std::size_t(width) * std::size_t(height))
+        throw std::invalid_argument("auto_exposure: " + std::to_string(luminance.size()) +
+                                    " values for a " + std::to_string(width) + " x " +
+                                    std::to_string(height) + " image");
+    constexpr int kBlocksAcross = 32;
+    const int side = std::min(width, height), b = side >= kBlocksAcross ? side / kBlocksAcross : 1;
+    double log_sum = 0;
+    std::size_t count = 0;
+    // Whole blocks only: the last rows and columns may be left out.
+    for (int by = 0; by + b <= height; by += b) {
+        for (int bx = 0; bx + b <= width; bx += b) {
+            double sum = 0;
+            for (int y = by; y < by + b; ++y)
+                for (int x = bx; x < bx + b; ++x) sum += luminance[std::size_t(y) * width + x];
+            const double mean = sum / (double(b) * b);
+            if (mean > 0 && std::isfinite(mean)) {
+                log_sum += std::log(mean);
+                ++count;
+            }
+        }
+    }
+    return count == 0 ? 1.0 : 0.18 / std::exp(log_sum / double(count));
+}
+
 void write_image(const FrameImage& image, const std::string& path, double exposure) {
     validate(image);
+    if (!std::isfinite(exposure) || exposure < 0)
+        throw std::invalid_argument("exposure must be a finite number >= 0 (0: automatic), got " +
+                                    std::to_string(exposure));
     const std::string ext = lower_extension(path);
     if (ext == ".exr") {
         write_exr(image, path);

@@ -103,24 +103,13 @@ def run_progressive(session, budget: Budget, test_break: Callable[[], bool],
     return outcome
 
 
-def auto_exposure(luminance: np.ndarray, blocks: int = 32) -> float:
+def auto_exposure(luminance: np.ndarray) -> float:
     """The multiplier that maps the log-average luminance to 0.18 (middle grey under Filmic
-    and Standard); 1 for a black image.
-
-    The log-average is taken over blocks (about `blocks` across the smaller side) rather than
-    pixels: early in a light-tracing render most pixels are still 0 and the few that are not
-    carry large values, so a log-average of the positive pixels alone would be far too bright
-    and the image far too dark. Block means are unbiased and much less sparse."""
-    y = np.asarray(luminance, dtype=np.float64)
-    if y.ndim == 2 and min(y.shape) >= blocks:
-        b = max(1, min(y.shape) // blocks)
-        h, w = (y.shape[0] // b) * b, (y.shape[1] // b) * b
-        y = y[:h, :w].reshape(h // b, b, w // b, b).mean(axis=(1, 3))
-    y = y.ravel()
-    y = y[(y > 0) & np.isfinite(y)]
-    if y.size == 0:
-        return 1.0
-    return float(0.18 / np.exp(np.log(y).mean()))
+    and Standard); 1 for a black image. The core's, which `Session.save` uses for a PNG: the
+    log-average is over blocks of pixels, since early in a light-tracing render most pixels
+    are still 0 and the few others carry large values."""
+    from . import _core
+    return _core.auto_exposure(luminance)
 
 
 def relative_noise(luminance: np.ndarray, error: np.ndarray) -> float:

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -142,6 +143,37 @@ TEST_F(ImageOutputTest, PngExplicitExposureScalesBrightness) {
     fenestra::write_image(img, dark.string(), 0.0005);
     fenestra::write_image(img, bright.string(), 0.005);
     EXPECT_LT(read_back(dark).at(1, 1, 0), read_back(bright).at(1, 1, 0));
+}
+
+TEST_F(ImageOutputTest, NegativeOrNonFiniteExposureThrowsNamingIt) {
+    const FrameImage img = constant(4, 4, 100.0f);
+    for (const double exposure : {-1.0, std::nan(""), std::numeric_limits<double>::infinity()}) {
+        const fs::path path = dir_ / "bad.png";
+        try {
+            fenestra::write_image(img, path.string(), exposure);
+            ADD_FAILURE() << "no error for exposure " << exposure;
+        } catch (const std::invalid_argument& e) {
+            EXPECT_NE(std::string(e.what()).find("exposure"), std::string::npos) << e.what();
+        }
+        EXPECT_FALSE(fs::exists(path));
+    }
+}
+
+// Early in a light-tracing render a few pixels carry all the light: the same mean luminance
+// gets about the same exposure as the converged image, not the positive pixels' own.
+TEST(AutoExposure, SparseImageGetsTheConvergedImagesExposure) {
+    const int w = 320, h = 240;
+    std::vector<float> converged(w * h, 100.0f), sparse(w * h, 0.0f);
+    for (int i = 0; i < w * h; i += 97) sparse[i] = 9700.0f;  // one pixel in 97, same mean
+    EXPECT_NEAR(fenestra::auto_exposure(converged, w, h), 0.0018, 1e-12);
+    const double ratio =
+        fenestra::auto_exposure(sparse, w, h) / fenestra::auto_exposure(converged, w, h);
+    EXPECT_GT(ratio, 0.5);
+    EXPECT_LT(ratio, 2.0);
+    EXPECT_EQ(fenestra::auto_exposure(std::vector<float>(12, 0.0f), 4, 3), 1.0);
+    // Smaller than the blocks: pixel by pixel.
+    EXPECT_NEAR(fenestra::auto_exposure({1.0f, 100.0f}, 2, 1), 0.018, 1e-12);
+    EXPECT_THROW(fenestra::auto_exposure({1.0f}, 2, 1), std::invalid_argument);
 }
 
 TEST_F(ImageOutputTest, BlackPngIsBlackNotNan) {

@@ -402,6 +402,16 @@ def test_region_outside_film_of_camera_set_later(tmp_path):
         scene.save(str(path))
 
 
+@pytest.mark.parametrize("exposure", [-1.0, float("nan"), float("inf")])
+def test_save_with_a_negative_or_non_finite_exposure(tmp_path, exposure):
+    session = fx.Session(tiny_scene(), camera=tiny_camera(), seed=1, rays_per_pass=256)
+    session.run(passes=1)
+    path = tmp_path / "out.png"
+    with pytest.raises(ValueError, match=r"exposure must be a finite number >= 0"):
+        session.save(str(path), exposure=exposure)
+    assert not path.exists()
+
+
 # ---- scene files --------------------------------------------------------------------------
 
 def test_load_missing_file(tmp_path):
