@@ -3,11 +3,29 @@ from __future__ import annotations
 
 import argparse
 import csv
+import math
 import pathlib
 import sys
 import time
 
 import numpy as np
+
+
+def _number(kind: type, low: float, low_included: bool = True):
+    """An argparse type: a finite `kind` at or above (or, not included, above) `low`."""
+    bound = ("an integer " if kind is int else "a finite number ") + \
+        (f">= {low}" if low_included else f"> {low}")
+
+    def parse(text: str):
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+        if not math.isfinite(value) or value < low or (value == low and not low_included):
+            raise argparse.ArgumentTypeError(f"must be {bound}, got {text}")
+        return value
+
+    return parse
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -30,12 +48,13 @@ def _parser() -> argparse.ArgumentParser:
                    help="let the glass panes stand in for portals: under uniform and "
                         "adaptive the first bounces outside aim at them, and with no portals "
                         "marked the portal strategies emit through them (default: on)")
-    r.add_argument("--seconds", type=float, default=None, help="time budget")
-    r.add_argument("--passes", type=int, default=None, help="pass budget")
-    r.add_argument("--seed", type=int, default=0)
-    r.add_argument("--threads", type=int, default=0, help="0: all cores")
-    r.add_argument("--rays-per-pass", type=int, default=1 << 16)
-    r.add_argument("--exposure", type=float, default=0.0,
+    r.add_argument("--seconds", type=_number(float, 0, low_included=False), default=None,
+                   help="time budget")
+    r.add_argument("--passes", type=_number(int, 1), default=None, help="pass budget")
+    r.add_argument("--seed", type=_number(int, 0), default=0)
+    r.add_argument("--threads", type=_number(int, 0), default=0, help="0: all cores")
+    r.add_argument("--rays-per-pass", type=_number(int, 1), default=1 << 16)
+    r.add_argument("--exposure", type=_number(float, 0), default=0.0,
                    help="PNG exposure multiplier (0: automatic)")
     r.add_argument("--out", default="out", help="output directory")
     return p
@@ -50,6 +69,13 @@ def _region_stats(session, region) -> tuple[float, float]:
         lum, err = lum[y0:y1, x0:x1], err[y0:y1, x0:x1]
     # Error of the region mean, treating pixels as independent.
     return float(lum.mean()), float(np.sqrt((err.astype(np.float64) ** 2).sum()) / err.size)
+
+
+def _stem(scene_path: str) -> str:
+    """The outputs' name: office.v2.fenestra.json -> office.v2."""
+    name = pathlib.Path(scene_path).name
+    stem = name.removesuffix(".fenestra.json")
+    return stem if stem and stem != name else pathlib.Path(name).stem
 
 
 def render(args: argparse.Namespace) -> int:
@@ -79,7 +105,7 @@ def render(args: argparse.Namespace) -> int:
         mean, err = _region_stats(session, scene.region)
         log.append((done, st["seconds"], st["rays_emitted"], mean, err, st["useful_fraction"]))
 
-    stem = pathlib.Path(args.scene).name.split(".")[0]
+    stem = _stem(args.scene)
     if session.width:
         session.save(str(out / f"{stem}.exr"))
         session.save(str(out / f"{stem}.png"), exposure=args.exposure)
@@ -111,7 +137,9 @@ def render(args: argparse.Namespace) -> int:
           + (f", roulette learned in {roulette:.0f} slots" if roulette is not None else "")
           + (f", {glass:.0f} glass triangles standing in for portals"
              if glass is not None else "")
-          + f"; mean luminance {mean:.4g} ± {err:.2g} cd/m² -> {out}/")
+          + (f"; mean luminance {mean:.4g} ± {err:.2g} cd/m²" if session.width
+             else "; no camera: sensors only")
+          + f" -> {out}/")
     return 0
 
 

@@ -67,3 +67,34 @@ def test_unreadable_scene_is_a_clear_error(tmp_path, capsys):
     rc = cli.main(["render", str(tmp_path / "missing.fenestra.json"), "--out", str(tmp_path)])
     assert rc == 2
     assert "fenestra: error:" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("option, value", [("--rays-per-pass", "-5"), ("--seed", "-1"),
+                                           ("--passes", "0"), ("--seconds", "0"),
+                                           ("--seconds", "-1"), ("--exposure", "nan"),
+                                           ("--exposure", "-2"), ("--threads", "-2")])
+def test_bad_numbers_are_refused_before_rendering(tmp_path, capsys, option, value):
+    out = tmp_path / "out"
+    with pytest.raises(SystemExit) as exit_:
+        cli.main(["render", str(DAYLIT_ROOM), option, value, "--out", str(out)])
+    assert exit_.value.code == 2
+    assert f"argument {option}: must be" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_outputs_are_named_after_the_whole_scene_name(tmp_path):
+    """office.v2 and office.v3 must not overwrite each other's images."""
+    for version in ("v2", "v3"):
+        for suffix in ("json", "bin"):
+            (tmp_path / f"office.{version}.fenestra.{suffix}").write_bytes(
+                DAYLIT_ROOM.with_suffix(f".{suffix}").read_bytes())
+        # The scene file names its buffer: point it at the copy.
+        scene_file = tmp_path / f"office.{version}.fenestra.json"
+        scene_file.write_text(scene_file.read_text().replace(
+            "daylit_room.fenestra.bin", f"office.{version}.fenestra.bin"))
+        rc = cli.main(["render", str(scene_file), "--passes", "1", "--rays-per-pass", "4096",
+                       "--out", str(tmp_path / "out")])
+        assert rc == 0
+    for version in ("v2", "v3"):
+        for name in (".exr", ".png", "_false_colour.png", "_sensors.csv", "_convergence.csv"):
+            assert (tmp_path / "out" / f"office.{version}{name}").exists(), (version, name)
