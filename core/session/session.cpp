@@ -162,10 +162,9 @@ bool Session::run(int passes, double seconds) {
     bool cancelled = false;
     while (passes < 0 || done < passes) {
         if (timed && elapsed() >= seconds) break;
-        // Past the time limit, a pass is abandoned only if this run already finished one.
-        auto stop = [&] {
-            return cancel_requested_.load() || (timed && done > 0 && elapsed() >= seconds);
-        };
+        // At the deadline the pass under way is abandoned, this run's first too: finished, a
+        // pass of 2^25 rays held a 1 s budget to 134 s.
+        auto stop = [&] { return cancel_requested_.load() || (timed && elapsed() >= seconds); };
         if (!run_pass(stop)) {
             cancelled = cancel_requested_.load();
             break;

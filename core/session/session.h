@@ -70,7 +70,8 @@ class Session {
 
     // Blocking. Runs until `passes` more passes are done or `seconds` have passed (either may
     // be unset, < 0; with neither, one pass), or until cancel(). A pass interrupted by cancel
-    // or by the time limit is discarded. Returns false when cancelled.
+    // or by the time limit is discarded, so a time shorter than a pass gives none. Returns
+    // false when cancelled.
     bool run(int passes, double seconds);
     // Thread-safe: the run under way, or the next one if none is (a cancel just before run()
     // starts is not lost), returns within a fraction of a second.

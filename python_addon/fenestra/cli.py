@@ -105,6 +105,10 @@ def render(args: argparse.Namespace) -> int:
         mean, err = _region_stats(session, scene.region)
         log.append((done, st["seconds"], st["rays_emitted"], mean, err, st["useful_fraction"]))
 
+    if done == 0 and args.seconds is not None:
+        print(f"warning: {args.seconds:g} s ran out before a pass of {args.rays_per_pass} rays "
+              f"finished: nothing was rendered (lower --rays-per-pass or raise --seconds)",
+              file=sys.stderr)
     stem = _stem(args.scene)
     if session.width:
         session.save(str(out / f"{stem}.exr"))

@@ -191,6 +191,10 @@ class FenestraRenderEngine(ViewportMixin, bpy.types.RenderEngine):
             stats = session.stats()
             for message in stats.get("warnings", []):
                 self.report({"WARNING"}, f"Fenestra: {message}")
+            if outcome.status == "done" and stats["passes"] == 0:
+                self.report({"WARNING"}, f"Fenestra: the Time Limit ran out before a pass of "
+                                         f"{settings.rays_per_pass} rays finished: nothing "
+                                         f"was rendered (lower Rays per Pass)")
         finally:
             self.end_result(result)
         if outcome.status == "cancelled":

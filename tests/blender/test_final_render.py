@@ -17,10 +17,10 @@ PASSES, SEED, THREADS, RAYS = 6, 5, 2, 1 << 14
 
 
 def make_blend(directory, exposure=None, passes=PASSES, time_limit=0.0, border=None,
-               crop=False):
+               crop=False, rays=RAYS):
     import bpy
     bpy.ops.wm.read_homefile(use_empty=True)
-    scene = scenes.build_blender(bpy.context.scene, passes=passes, rays_per_pass=RAYS,
+    scene = scenes.build_blender(bpy.context.scene, passes=passes, rays_per_pass=rays,
                                  threads=THREADS, seed=SEED)
     scene.fenestra.time_limit = time_limit
     if border is not None:
@@ -109,6 +109,15 @@ def test_a_render_region_is_that_part_of_the_full_render(addon, tmp_path, user_s
         lum, rgb = lum[part], rgb[part]
     np.testing.assert_allclose(lum, expected_lum, rtol=1e-6, atol=1e-6)
     np.testing.assert_allclose(rgb, expected_rgb, rtol=1e-6, atol=1e-6)
+
+
+def test_a_time_limit_shorter_than_a_pass_warns_that_nothing_was_rendered(addon, tmp_path,
+                                                                           user_scripts):
+    blend = make_blend(tmp_path, passes=0, time_limit=0.2, rays=1 << 25)
+    run = run_blender(["-b", str(blend), "--addons", "fenestra", "-E", "FENESTRA", "-f", "1"],
+                      user_scripts)
+    assert run.returncode == 0 and "Traceback" not in run.stderr, run.stdout + run.stderr
+    assert "Time Limit ran out before a pass of 33554432 rays finished" in run.stdout + run.stderr
 
 
 def test_auto_exposure(addon, tmp_path, user_scripts):

@@ -98,3 +98,10 @@ def test_outputs_are_named_after_the_whole_scene_name(tmp_path):
     for version in ("v2", "v3"):
         for name in (".exr", ".png", "_false_colour.png", "_sensors.csv", "_convergence.csv"):
             assert (tmp_path / "out" / f"office.{version}{name}").exists(), (version, name)
+
+
+def test_a_time_limit_shorter_than_a_pass_says_nothing_was_rendered(tmp_path, capsys):
+    rc = cli.main(["render", str(DAYLIT_ROOM), "--emission", "uniform", "--seconds", "0.1",
+                   "--rays-per-pass", str(1 << 25), "--out", str(tmp_path)])
+    assert rc == 0
+    assert "ran out before a pass of 33554432 rays finished" in capsys.readouterr().err

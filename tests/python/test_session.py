@@ -151,3 +151,14 @@ def test_a_snapshot_of_sensors_only_has_empty_images():
     assert snap["image"].shape == (0, 0, 3)
     assert snap["luminance"].shape == snap["luminance_error"].shape == (0, 0)
     assert snap["stats"]["passes"] == 1
+
+
+def test_the_time_limit_abandons_a_first_pass_longer_than_it():
+    """A spent time budget stops the run, even within its first pass: a pass of 2^25 rays
+    takes seconds here, and it was finished (a 1 s budget held to 134 s in Blender)."""
+    s = fx.Session(fx.load_scene(str(SCENE)), emission="uniform", seed=1, rays_per_pass=1 << 25)
+    start = time.monotonic()
+    assert s.run(seconds=0.2)  # not cancelled
+    elapsed = time.monotonic() - start
+    assert s.stats()["passes"] == 0 and s.stats()["rays_emitted"] == 0
+    assert elapsed < 1.5, elapsed  # the requirement: within 0.5 s of the deadline, loosely
