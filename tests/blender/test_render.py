@@ -75,6 +75,32 @@ def test_engine_render_stores_lux(empty_file):
     assert scene.render.engine == "FENESTRA"
 
 
+def test_linked_duplicate_grids_are_measured_but_not_stored_on_their_shared_mesh(empty_file):
+    """Alt+D: two grids, one mesh. Each has its own sensors, but the mesh holds one result:
+    storing both left one grid showing the other's lux. Neither is stored, and the export
+    says why; a grid with a mesh of its own still gets its result."""
+    import bpy
+    from fenestra.export import export_depsgraph
+    scenes.build_blender(empty_file, passes=2, seed=OPTIONS["seed"])
+    grid = bpy.data.objects["sensors"]
+    linked = grid.copy()  # shares grid.data
+    linked.location.z += 0.7
+    empty_file.collection.objects.link(linked)
+    single = grid.copy()
+    single.data = grid.data.copy()
+    single.location.z += 1.2
+    empty_file.collection.objects.link(single)
+    exported = export_depsgraph(bpy.context.evaluated_depsgraph_get())
+    faces = len(grid.data.polygons)
+    assert len(exported.sensors.points) == 3 * faces  # all three measured
+    assert [g.object_name for g in exported.sensor_groups] == [single.name]
+    assert any("share one mesh" in w and repr(grid.name) in w and repr(linked.name) in w
+               for w in exported.warnings), exported.warnings
+    bpy.ops.render.render()
+    assert "fenestra_lux" not in grid.data.attributes
+    assert "fenestra_lux" in single.data.attributes
+
+
 def test_lux_of_a_render_job_is_written_by_the_main_thread_timer(empty_file):
     """F12 calls render() and then render_complete (or render_cancel) in Blender's render job
     thread, where Blender data must not change: render() only collects the results, the

@@ -82,7 +82,8 @@ def export_depsgraph(depsgraph, *, camera_required: bool = True,
             name = f"{parent}/{name}[{k}]"
         if obj.type == "MESH" and is_sensor_grid(obj):
             centres, normals = face_centres_normals(obj.data, matrix)
-            sensor_records.append((name, original.name, centres, normals, inst.is_instance))
+            sensor_records.append((name, original.name, centres, normals, inst.is_instance,
+                                   original.data.as_pointer()))
             continue
         if obj.type == "MESH":
             mesh = obj.data
@@ -126,11 +127,22 @@ def export_depsgraph(depsgraph, *, camera_required: bool = True,
     sensors, groups = None, []
     if sensor_records:
         sensor_records.sort(key=lambda r: r[0])
+        # A result is stored on the grid's mesh: linked duplicates, measured apart, cannot
+        # all keep theirs on the one mesh they share.
+        grids_of_mesh: dict[int, list[str]] = {}
+        for _name, original_name, _c, _n, instanced, mesh_key in sensor_records:
+            if not instanced:
+                grids_of_mesh.setdefault(mesh_key, []).append(original_name)
+        for names in grids_of_mesh.values():
+            if len(names) > 1:
+                warn(f"sensor grids {', '.join(repr(n) for n in names)} share one mesh (linked "
+                     f"duplicates): each is measured, but their illuminance is not stored "
+                     f"(Object > Relations > Make Single User > Object & Data)")
         points, normals, at = [], [], 0
-        for name, original_name, centres, norms, instanced in sensor_records:
+        for name, original_name, centres, norms, instanced, mesh_key in sensor_records:
             points.append(centres)
             normals.append(norms)
-            if not instanced:
+            if not instanced and len(grids_of_mesh[mesh_key]) == 1:
                 groups.append(SensorGroup(original_name, at, len(centres)))
             at += len(centres)
         if at:
