@@ -129,6 +129,19 @@ class FENESTRA_OT_select_tagged(bpy.types.Operator):
         return {"FINISHED"}
 
 
+def _keep_measurement_region(scene, exported) -> None:
+    """Gives the exported scene the measurement region an imported scene file had
+    (scene["fenestra_region"]); one that no longer fits the film is left out, with a
+    warning."""
+    region = scene.get("fenestra_region")
+    if region is None or exported.camera is None:
+        return
+    try:
+        exported.scene.region = tuple(int(v) for v in region)
+    except (TypeError, ValueError) as error:
+        exported.warnings.append(f"scene['fenestra_region'] left out: {error}")
+
+
 class FENESTRA_OT_export_scene(bpy.types.Operator, ExportHelper):
     """Write the scene as a Fenestra scene file (JSON plus .bin), with camera and sensors"""
     bl_idname = "fenestra.export_scene"
@@ -148,6 +161,7 @@ class FENESTRA_OT_export_scene(bpy.types.Operator, ExportHelper):
                 exported.scene.camera = exported.camera
             if exported.sensors is not None:
                 exported.scene.sensors = exported.sensors
+            _keep_measurement_region(context.scene, exported)
             exported.scene.save(bpy.path.abspath(self.filepath))
         except (ValueError, RuntimeError, OSError) as error:
             self.report({"ERROR"}, f"Fenestra: {error}")

@@ -69,6 +69,14 @@ def test_generated_blend_exports_the_scene_file(addon, tmp_path, directory, scen
     assert exported.warnings == []
     assert_same_scene(exported, reference)
     assert list(bpy.context.scene["fenestra_region"]) == list(reference.region)
+    # And through the export operator, as a user exports it: the region comes back too.
+    written = tmp_path / f"{directory}_again.fenestra.json"
+    assert bpy.ops.fenestra.export_scene(filepath=str(written)) == {"FINISHED"}
+    assert fx.load_scene(str(written)).region == reference.region
+    # One that no longer fits the film (the resolution was lowered) is left out.
+    bpy.context.scene.render.resolution_percentage = 10
+    assert bpy.ops.fenestra.export_scene(filepath=str(written)) == {"FINISHED"}
+    assert fx.load_scene(str(written)).region is None
 
 
 @pytest.mark.parametrize("directory, scene_file", SCENES)
