@@ -411,7 +411,8 @@ PYBIND11_MODULE(_core, m) {
             },
             py::arg("passes") = py::none(), py::arg("seconds") = py::none(),
             "Blocking; releases the GIL. Runs `passes` more passes or for `seconds` (one pass "
-            "with neither). Returns False when cancelled.")
+            "with neither); a pass under way at the deadline is dropped. Returns False when "
+            "cancelled.")
         .def("cancel", &Session::cancel)
         .def("restart", &Session::restart, py::arg("camera") = py::none(),
              "Start over (with a new camera when given), keeping the traced scene and what the "

@@ -25,6 +25,7 @@ Camera::Camera(Vec3 position_, Vec3 look_at_, Vec3 up_, double fov, int w, int h
         throw std::invalid_argument("camera fov must be in (0, 180) degrees");
     Vec3 f = look_at - position;
     if (length(f) == 0) throw std::invalid_argument("camera look_at equals its position");
+    if (length(up) == 0) throw std::invalid_argument("camera up must not be (0, 0, 0)");
     forward_ = normalize(f);
     Vec3 r = cross(forward_, up);
     if (length(r) < 1e-9)

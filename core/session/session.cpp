@@ -1,6 +1,7 @@
 #include "session/session.h"
 
 #include <tbb/blocked_range.h>
+#include <tbb/info.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_group.h>
 
@@ -53,9 +54,12 @@ Receivers make_receivers(const Scene& scene, std::optional<Camera> camera,
     return r;
 }
 
+// More threads than the machine runs at once would only be arena slots TBB leaves empty (and
+// it warns on stderr): the arena gets the cores, and the session says so.
 int arena_threads(int threads) {
     if (threads < 0) throw std::invalid_argument("threads must be >= 0 (0: all cores)");
-    return threads == 0 ? tbb::task_arena::automatic : threads;
+    return threads == 0 ? tbb::task_arena::automatic
+                        : std::min(threads, tbb::info::default_concurrency());
 }
 
 using Clock = std::chrono::steady_clock;
@@ -89,6 +93,10 @@ Session::Session(const SceneDesc& scene, std::optional<Camera> camera,
     if (!receivers_.camera && receivers_.sensors.size() == 0)
         throw std::invalid_argument("session needs a camera or sensors to measure with");
     warnings_ = desc_.warnings;
+    if (options_.threads > arena_.max_concurrency())
+        warnings_.push_back("threads=" + std::to_string(options_.threads) + ": this machine runs " +
+                            std::to_string(arena_.max_concurrency()) +
+                            " at once, so the session uses that many");
     if (sources_.total_flux() <= 0)
         warnings_.push_back("scene has no light: no sky, no sun and no emitting surface");
     if (importance_) tracer_.set_importance(&*importance_);

@@ -199,6 +199,26 @@ def test_sun_from_lamp(empty_file):
     assert "Sky(CIE type 12, sun 30" in repr(exported.scene.sky)
 
 
+@pytest.mark.parametrize("use_sun, sky_model, expected", [
+    (True, "CIE", "no Sun lamp in the scene: no direct sun; the CIE sky uses the manual sun "
+                  "elevation and azimuth"),
+    (True, "UNIFORM", "no Sun lamp in the scene: no direct sun"),
+    (False, "CIE", "no Sun lamp in the scene: the CIE sky uses the manual sun elevation and "
+                   "azimuth"),
+    (False, "UNIFORM", None)])
+def test_a_missing_sun_lamp_is_reported_where_the_sun_matters(empty_file, use_sun, sky_model,
+                                                              expected):
+    import bpy
+    from fenestra.export.sun import sun_spec
+    scenes.build_blender(empty_file)
+    world = bpy.context.scene.world.fenestra
+    world.sun_position, world.use_sun, world.sky_model = "LAMP", use_sun, sky_model
+    warnings = []
+    spec = sun_spec(world, bpy.context.evaluated_depsgraph_get(), warnings.append)
+    assert spec.normal_illuminance == 0.0
+    assert warnings == ([expected] if expected else []), warnings
+
+
 def test_sun_from_place_and_time(empty_file):
     import bpy
     from fenestra import solar

@@ -348,6 +348,13 @@ def test_camera_zero_film(width, height):
         fx.Camera((0, 0, 1), (0, 1, 1), width=width, height=height)
 
 
+@pytest.mark.parametrize("up, message", [((0, 0, 0), r"camera up must not be \(0, 0, 0\)"),
+                                         ((0, 2, 0), r"camera up is parallel to the view")])
+def test_camera_up_of_zero_length_or_along_the_view(up, message):
+    with pytest.raises(ValueError, match=message):
+        fx.Camera((0, 0, 1), (0, 1, 1), up=up, width=4, height=3)
+
+
 def test_sensor_normal_of_zero_length():
     points = np.array([[0.5, 0.5, 0.0], [0.2, 0.2, 0.0]])
     normals = np.array([[0.0, 0.0, 1.0], [0.0, 0.0, 0.0]])

@@ -1,5 +1,6 @@
 """Session behaviour the viewport and scripts rely on: restart with a new camera, live stats
 while run() blocks in another thread, cancel, snapshots of one moment."""
+import os
 import pathlib
 import threading
 import time
@@ -162,3 +163,11 @@ def test_the_time_limit_abandons_a_first_pass_longer_than_it():
     elapsed = time.monotonic() - start
     assert s.stats()["passes"] == 0 and s.stats()["rays_emitted"] == 0
     assert elapsed < 1.5, elapsed  # the requirement: within 0.5 s of the deadline, loosely
+
+
+def test_more_threads_than_the_machine_runs_are_its_cores_and_said_so():
+    s = fx.Session(fx.load_scene(str(SCENE)), threads=10_000, rays_per_pass=1 << 10)
+    s.run(passes=1)
+    cores = len(os.sched_getaffinity(0))
+    assert s.stats()["threads"] == cores
+    assert f"threads=10000: this machine runs {cores} at once" in " ".join(s.stats()["warnings"])

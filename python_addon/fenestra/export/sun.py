@@ -65,9 +65,13 @@ def sun_spec(world_settings, depsgraph, warn: Callable[[str], None]) -> Optional
             warn(f"{len(lamps)} Sun lamps; using '{chosen[0].name}' (choose one in the World "
                  f"panel)")
     if chosen is None:
-        if s.sun_object is None:
-            warn("no Sun lamp in the scene: no direct sun; the sky uses the manual sun "
-                 "elevation and azimuth")
+        # Said only where the sun matters: its direct light, or a CIE sky's gradation.
+        missing = [what for what, matters in
+                   (("no direct sun", s.use_sun),
+                    ("the CIE sky uses the manual sun elevation and azimuth",
+                     s.sky_model == "CIE")) if matters]
+        if s.sun_object is None and missing:
+            warn(f"no Sun lamp in the scene: {'; '.join(missing)}")
         return SunSpec(s.sun_elevation, s.sun_azimuth, 0.0, source="no lamp")
     obj, matrix, light = chosen
     elevation, azimuth = from_matrix(matrix)
