@@ -194,10 +194,13 @@ def format_lux(value: float) -> str:
     return f"{value:.3g} lx"
 
 
-def legend_text(lo: float, hi: float, values) -> str:
+def legend_text(values) -> str:
+    """The title over the colour bar, whose ends are labelled with the scale's range: the
+    values' own range, unless they are all one value (lux_scale spreads a decade around it)."""
     v = np.asarray(values, dtype=np.float64)
-    return f"Illuminance {format_lux(float(v.min()))} to {format_lux(float(v.max()))} " \
-           f"(log scale {format_lux(lo)} .. {format_lux(hi)})"
+    if v.size and v.min() == v.max():
+        return f"Illuminance {format_lux(float(v.min()))} everywhere (log scale)"
+    return "Illuminance (log scale)"
 
 
 def _draw_lux_legend() -> None:
@@ -237,7 +240,7 @@ def _draw_lux_legend() -> None:
     blf.enable(font, blf.SHADOW)
     blf.shadow(font, 3, 0.0, 0.0, 0.0, 1.0)
     blf.position(font, x0, y0 + height + 6 * scale, 0)
-    blf.draw(font, legend_text(lo, hi, values))
+    blf.draw(font, legend_text(values))
     text_y = y0 - 14 * scale
     blf.position(font, x0, text_y, 0)
     blf.draw(font, format_lux(lo))

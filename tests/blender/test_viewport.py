@@ -659,8 +659,9 @@ def test_lux_overlay_data(empty_file):
     assert t.tolist() == [0.0, 1.0, 0.0, 1.0]
     colours = overlay.colour_map(np.array([0.0, 1.0]))
     assert np.allclose(colours[0], VIRIDIS[0]) and np.allclose(colours[1], VIRIDIS[-1])
-    text = overlay.legend_text(lo, hi, values)
-    assert "10 lx" in text and "3,000 lx" in text
+    # The bar's ends say 10 lx and 3,000 lx; the title does not repeat them.
+    assert overlay.legend_text(values) == "Illuminance (log scale)"
+    assert overlay.legend_text(np.full(4, 500.0)) == "Illuminance 500 lx everywhere (log scale)"
     assert overlay.lux_scale(np.zeros(3)) == (1.0, 10.0)
     grid.fenestra.is_sensor_grid = False
     assert overlay.sensor_lux_triangles(grid) is None
