@@ -9,40 +9,25 @@ void Tally::clear() {
     for (auto* v : {&pixel_rgb, &pixel_sq, &sensor_sum, &sensor_sq, &entries})
         std::fill(v->begin(), v->end(), 0.0);
     useful = traced = 0;
-    touched.clear();
 }
 
-void Tally::drain(Tally& o) {
-    for (uint32_t p : o.touched) {
-        for (int c = 0; c < 3; ++c) {
-            pixel_rgb[3 * p + c] += o.pixel_rgb[3 * p + c];
-            o.pixel_rgb[3 * p + c] = 0.0;
-        }
-        pixel_sq[p] += o.pixel_sq[p];
-        o.pixel_sq[p] = 0.0;
-        entries[p] += o.entries[p];
-        o.entries[p] = 0.0;
+void Tally::drain(PendingSamples& samples) {
+    for (const PendingSamples::Pixel& sample : samples.pixels) {
+        const uint32_t p = sample.pixel;
+        pixel_rgb[3 * p] += sample.value.r;
+        pixel_rgb[3 * p + 1] += sample.value.g;
+        pixel_rgb[3 * p + 2] += sample.value.b;
+        const double y = sample.value.luminance();
+        pixel_sq[p] += y * y;
+        entries[p] += sample.entries;
     }
-    o.touched.clear();
     for (std::size_t s = 0; s < sensor_sum.size(); ++s) {
-        sensor_sum[s] += o.sensor_sum[s];
-        sensor_sq[s] += o.sensor_sq[s];
-        o.sensor_sum[s] = o.sensor_sq[s] = 0.0;
+        sensor_sum[s] += samples.sensor_sum[s];
+        sensor_sq[s] += samples.sensor_sq[s];
     }
-    useful += o.useful;
-    traced += o.traced;
-    o.useful = o.traced = 0;
-}
-
-void Tally::clear_touched() {
-    for (uint32_t p : touched) {
-        std::fill_n(&pixel_rgb[3 * p], 3, 0.0);
-        pixel_sq[p] = entries[p] = 0.0;
-    }
-    touched.clear();
-    std::fill(sensor_sum.begin(), sensor_sum.end(), 0.0);
-    std::fill(sensor_sq.begin(), sensor_sq.end(), 0.0);
-    useful = traced = 0;
+    useful += samples.useful;
+    traced += samples.traced;
+    samples.clear();
 }
 
 Estimate estimate(double sum, double sum_sq, double n) {
@@ -116,7 +101,7 @@ void RayScratch::record_importance(const FeedbackWeights& weights, bool summed,
     out.traced_sum += traced_;
 }
 
-double RayScratch::fold_into(Tally& tally, const FeedbackWeights& weights,
+double RayScratch::fold_into(PendingSamples& out, const FeedbackWeights& weights,
                              std::vector<BounceGuide::Record>* guide_records,
                              PathImportance::Feedback* importance) {
     const bool learns_bounces = guide_records && weights.ready && !bounces_.empty();
@@ -141,31 +126,26 @@ double RayScratch::fold_into(Tally& tally, const FeedbackWeights& weights,
             v += pixels_[i].value;
             y_feedback += pixels_[i].feedback_scale * pixels_[i].value.luminance();
         }
-        if (tally.pixel_sq[p] == 0.0) tally.touched.push_back(static_cast<uint32_t>(p));
-        tally.pixel_rgb[3 * p] += v.r;
-        tally.pixel_rgb[3 * p + 1] += v.g;
-        tally.pixel_rgb[3 * p + 2] += v.b;
-        double y = v.luminance();
-        tally.pixel_sq[p] += y * y;
+        // The entry pixel is among pixels_: connect_to_camera added to it.
+        out.pixels.push_back({static_cast<uint32_t>(p), p == entry_ ? 1u : 0u, v});
+        const double y = v.luminance();
         sum_sq += weights.pixel[p] * y_feedback * y_feedback;
         moment += weights.pixel[p] * y * y;
     }
     for (int s : sensors_touched_) {
         double e = sensor_value_[s];
-        tally.sensor_sum[s] += e;
-        tally.sensor_sq[s] += e * e;
+        out.sensor_sum[s] += e;
+        out.sensor_sq[s] += e * e;
         // With u the light before any split: (1/c) Σ_k (u + c y_k)² over the copies' samples.
         const double u = sensor_unsplit_[s];
         sum_sq += weights.sensor[s] * (u * u + 2 * u * (e - u) + sensor_split_sq_[s]);
         moment += weights.sensor[s] * e * e;
         sensor_value_[s] = sensor_unsplit_[s] = sensor_split_sq_[s] = 0.0;
     }
-    // After the pixel loop: the entry pixel is among pixels_, so it is in `touched` now.
-    if (entry_ >= 0) tally.entries[entry_] += 1;
     entry_ = -1;
     pixels_.clear();
     sensors_touched_.clear();
-    ++tally.useful;
+    ++out.useful;
     if (learns_importance) importance->moment_sum += moment;
     return sum_sq;
 }

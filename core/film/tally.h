@@ -8,15 +8,15 @@
 #include <vector>
 
 #include "film/feedback_weights.h"
+#include "film/pending_samples.h"
 #include "math/vec3.h"
 #include "transport/bounce_guide.h"
 #include "transport/path_importance.h"
 
 namespace fenestra {
 
-// Cache-line aligned: each tracing thread writes its own chunk's tally and scratch, and
-// neighbours in a vector must not share a line (false sharing held two threads to one's speed).
-struct alignas(64) Tally {
+// The film's sums: forward rays, and direct light.
+struct Tally {
     std::vector<double> pixel_rgb, pixel_sq;  // 3 per pixel; Y² per pixel
     std::vector<double> sensor_sum, sensor_sq;
     // Per pixel, the forward rays whose first diffuse vertex it sees (a count, exact in a
@@ -24,10 +24,6 @@ struct alignas(64) Tally {
     std::vector<double> entries;
     uint64_t useful = 0;  // samples that added anything
     uint64_t traced = 0;  // rays traced: forward segments, shadow rays to the receivers
-    // Pixels written since the last drain (a pixel may repeat), by RayScratch::fold_into or
-    // the session's direct stage: a pass reaches few of them, so merging visits those and not
-    // the whole film.
-    std::vector<uint32_t> touched;
 
     Tally() = default;
     Tally(std::size_t pixels, std::size_t sensors)
@@ -37,11 +33,8 @@ struct alignas(64) Tally {
           sensor_sq(sensors),
           entries(pixels) {}
     void clear();
-    // Adds a tally whose pixels are zero but for its touched ones (as fold_into fills it), and
-    // clears it: all of its sensors, its touched pixels only.
-    void drain(Tally& other);
-    // clear() for such a tally, visiting its touched pixels only.
-    void clear_touched();
+    // Adds the samples, in their order, and clears them.
+    void drain(PendingSamples& samples);
     Rgb pixel(std::size_t i) const {
         return {pixel_rgb[3 * i], pixel_rgb[3 * i + 1], pixel_rgb[3 * i + 2]};
     }
@@ -115,13 +108,13 @@ class alignas(64) RayScratch {
         bounces_.push_back({slot, -1, pdf / flux});
         return static_cast<int>(bounces_.size()) - 1;
     }
-    // Folds the ray into `tally` and clears; returns Σ w_P y_P² over the receivers it reached
+    // Adds the ray's samples to `out` and clears; returns Σ w_P y_P² over the receivers it reached
     // (with split copies' samples scaled as set_copies says).
     // With `guide_records`, appends each guided bounce's feedback: Σ w y² of what the vertex it
     // reached and those after it added (per vertex, cross terms left out) times (pdf / flux)².
     // With `importance`, appends each diffuse vertex's record and adds the ray's own Σ w y²
     // and rays traced to the pass's sums.
-    double fold_into(Tally& tally, const FeedbackWeights& weights,
+    double fold_into(PendingSamples& out, const FeedbackWeights& weights,
                      std::vector<BounceGuide::Record>* guide_records = nullptr,
                      PathImportance::Feedback* importance = nullptr);
 

@@ -26,20 +26,9 @@ constexpr double kSplitAboveMedian = 4;
 
 // Chunks per thread, so that the others take over the rest of a pass when the host holds one
 // thread back (with a chunk per thread, the pass waited for it: 4% slower beside another
-// process on a 2-core machine). Each chunk keeps a film-sized tally, so a large film gets
-// fewer, to stay within kChunkTallyBudget where one per thread allows it (the estimate leaves
-// out the tally's touched list, at most a tenth more): on 2 threads a film of 560 k pixels or
-// more keeps one per thread, as before, rather than four times the memory and the time to
-// clear it at every restart.
-constexpr int kChunksPerThread = 4;
-constexpr std::size_t kChunkTallyBudget = std::size_t{64} << 20;
-
-int chunk_count(int threads, std::size_t pixels, std::size_t sensors) {
-    const std::size_t tally_bytes = sizeof(double) * (5 * pixels + 2 * sensors) + 1;
-    const std::size_t affordable = kChunkTallyBudget / tally_bytes;
-    return static_cast<int>(std::max<std::size_t>(
-        threads, std::min<std::size_t>(kChunksPerThread * threads, affordable)));
-}
+// process on a 2-core machine), and the threads end a pass close together (8 read ~1% faster
+// than 4 on the daylit room's forward rays, 16 no faster than 8).
+constexpr int kChunksPerThread = 8;
 
 Receivers make_receivers(const Scene& scene, std::optional<Camera> camera,
                          std::optional<Sensors> sensors) {
@@ -121,30 +110,28 @@ void Session::restart(std::optional<Camera> camera) {
     reset_results();
 }
 
-// The chunks too: their count follows the film's size, and a restarted session must repeat a
-// fresh one.
+// The chunks' buffers too: a restarted session must repeat a fresh one.
 void Session::reset_results() {
     const std::size_t pixels = receivers_.pixel_count(), sensors_n = receivers_.sensors.size();
-    const int chunks = chunk_count(arena_.max_concurrency(), pixels, sensors_n);
-    // The buffers are flat, so the pixel count decides (the chunk count follows from it).
-    if (forward_.pixel_sq.size() == pixels && chunk_tallies_.size() == std::size_t(chunks)) {
-        // The same film (a new view): the chunk tallies and the direct stage are empty
-        // between passes (drained, or cleared by a discarded pass), so only the sums need
-        // zeroing. A restart at 1920 x 1080 took 235-376 ms rebuilding them all; zeroing in
-        // place, 7-9 ms.
+    const int chunks = kChunksPerThread * arena_.max_concurrency();
+    if (forward_.pixel_sq.size() == pixels && forward_.sensor_sum.size() == sensors_n) {
+        // The same film (a new view): zeroed in place. A restart at 1920 x 1080 took
+        // 235-376 ms rebuilding the film-sized buffers; zeroing them, 7-9 ms.
         forward_.clear();
         direct_.clear();
         feedback_weights_.clear();
     } else {
         // Fresh buffers: assigned into, the old ones kept their capacity (a session shrunk
-        // from 1920 x 1080 to 320 x 240 held ~400 MB more than a fresh one; now ~110 MB).
-        chunk_tallies_ = std::vector<Tally>(chunks, Tally(pixels, sensors_n));
+        // from 1920 x 1080 to 320 x 240 held ~400 MB more than a fresh one).
         forward_ = Tally(pixels, sensors_n);
         direct_ = Tally(pixels, sensors_n);
-        direct_stage_ = Tally(pixels, sensors_n);
         feedback_weights_ = FeedbackWeights(pixels, sensors_n);
         weight_inputs_ = WeightInputs{};
     }
+    // Empty between passes (drained, or cleared by a discarded pass), but a restart may
+    // follow a throw.
+    chunk_samples_.assign(chunks, PendingSamples(sensors_n));
+    direct_stage_ = PendingSamples(sensors_n);
     chunk_scratch_.assign(chunks, RayScratch(sensors_n, options_.guiding || importance_));
     chunk_guide_records_.assign(chunks, {});
     chunk_importance_.assign(chunks, {});
@@ -189,7 +176,7 @@ bool Session::run(int passes, double seconds) {
 
 bool Session::run_pass(const std::function<bool()>& stop) {
     const uint64_t n = sources_.total_flux() > 0 ? options_.rays_per_pass : 0;
-    const int chunks = static_cast<int>(chunk_tallies_.size());
+    const int chunks = static_cast<int>(chunk_samples_.size());
     const uint64_t pass_seed = mix_seed(options_.seed, static_cast<uint64_t>(passes_));
     // Every ray, zero or not: learned means count the rays that missed. None before there
     // are weights: its zeros would only dilute them.
@@ -202,7 +189,7 @@ bool Session::run_pass(const std::function<bool()>& stop) {
             tbb::blocked_range<int>(0, chunks, 1),
             [&](const tbb::blocked_range<int>& range) {
                 for (int c = range.begin(); c != range.end(); ++c) {
-                    Tally& tally = chunk_tallies_[c];  // empty: drained or cleared
+                    PendingSamples& samples = chunk_samples_[c];  // empty: drained or cleared
                     RayScratch& scratch = chunk_scratch_[c];
                     std::vector<BounceGuide::Record>* records =
                         guide_ ? &chunk_guide_records_[c] : nullptr;
@@ -234,7 +221,7 @@ bool Session::run_pass(const std::function<bool()>& stop) {
                             if (ray.source != Source::Surface &&
                                 (ray.flux.is_black() || !first_hits[k].found)) {
                                 if (!ray.flux.is_black()) {
-                                    ++tally.traced;  // its first segment
+                                    ++samples.traced;  // its first segment
                                     if (learns_importance) importance->traced_sum += 1;
                                 }
                                 if (learns)
@@ -246,12 +233,12 @@ bool Session::run_pass(const std::function<bool()>& stop) {
                             }
                             tracer_.trace(ray, rng, scratch, &first_hits[k]);
                             const int traced = scratch.traced();
-                            tally.traced += traced;
-                            const uint64_t useful_before = tally.useful;
+                            samples.traced += traced;
+                            const uint64_t useful_before = samples.useful;
                             const double sum_sq =
-                                scratch.fold_into(tally, feedback_weights_, records, importance);
+                                scratch.fold_into(samples, feedback_weights_, records, importance);
                             const double g_over_p = ray.flux_luminance();
-                            if (tally.useful > useful_before) useful_flux.push_back(g_over_p);
+                            if (samples.useful > useful_before) useful_flux.push_back(g_over_p);
                             if (learns)
                                 feedback.push_back(
                                     {ray.cell,
@@ -259,9 +246,9 @@ bool Session::run_pass(const std::function<bool()>& stop) {
                                      ray.second_cell,
                                      {g_over_p > 0 ? sum_sq / (g_over_p * g_over_p) : 0.0, sum_sq,
                                       traced}});
-                            if (tally.traced >= next_traced_check) {
+                            if (samples.traced >= next_traced_check) {
                                 if (stopped()) return;
-                                next_traced_check = tally.traced + kStopCheckTraced;
+                                next_traced_check = samples.traced + kStopCheckTraced;
                             }
                         }
                     }
@@ -269,12 +256,11 @@ bool Session::run_pass(const std::function<bool()>& stop) {
             },
             tbb::simple_partitioner());
     });
-    // A discarded pass leaves the chunk tallies and the stage empty, as a finished one does:
-    // the next pass and restart() rely on it. Workers stop between rays, so every pixel
-    // written is listed (a full clear at 1920 x 1080 was 250 MB of zeros at every view change).
+    // A discarded pass leaves the chunks' buffers and the stage empty, as a finished one does:
+    // the next pass relies on it.
     auto discard = [&] {
-        for (Tally& t : chunk_tallies_) t.clear_touched();
-        direct_stage_.clear_touched();  // part of a direct pass may be in it
+        for (PendingSamples& p : chunk_samples_) p.clear();
+        direct_stage_.clear();  // part of a direct pass may be in it
         for (auto& r : chunk_guide_records_) r.clear();
         for (auto& f : chunk_importance_) f.clear();
         for (auto& f : chunk_feedback_) f.clear();
@@ -285,9 +271,8 @@ bool Session::run_pass(const std::function<bool()>& stop) {
 
     const bool gather_direct = direct_samples_ < options_.direct_passes;
     if (gather_direct) {
-        // The stage is all zero here. Most pixels see no sky, sun or emitter: only the others
-        // are written, and listed by row, so that adding the stage visits them alone. Every
-        // sensor is written.
+        // The stage is empty here. Most pixels see no sky, sun or emitter: only the others
+        // are kept, by row, and put in the stage in row order. Every sensor is written.
         const uint64_t direct_seed = mix_seed(pass_seed, 0xD1EC7);
         const int w = width(), h = height();
         for (auto& row : direct_rows_) row.clear();
@@ -304,12 +289,7 @@ bool Session::run_pass(const std::function<bool()>& stop) {
                     for (int k = 0; k < n; ++k) {
                         const Rgb v = values[k];
                         if (v.r == 0 && v.g == 0 && v.b == 0) continue;
-                        const int p = y * w + x0 + k;
-                        direct_stage_.pixel_rgb[3 * p] = v.r;
-                        direct_stage_.pixel_rgb[3 * p + 1] = v.g;
-                        direct_stage_.pixel_rgb[3 * p + 2] = v.b;
-                        direct_stage_.pixel_sq[p] = v.luminance() * v.luminance();
-                        direct_rows_[y].push_back(static_cast<uint32_t>(p));
+                        direct_rows_[y].push_back({static_cast<uint32_t>(y * w + x0 + k), 0, v});
                     }
                 }
             });
@@ -325,13 +305,13 @@ bool Session::run_pass(const std::function<bool()>& stop) {
             });
         });
         for (const auto& row : direct_rows_)
-            direct_stage_.touched.insert(direct_stage_.touched.end(), row.begin(), row.end());
+            direct_stage_.pixels.insert(direct_stage_.pixels.end(), row.begin(), row.end());
         if (aborted) return discard();
     }
 
     std::lock_guard<std::mutex> lock(results_mutex_);
     uint64_t useful = 0;
-    for (const Tally& t : chunk_tallies_) useful += t.useful;
+    for (const PendingSamples& p : chunk_samples_) useful += p.useful;
     rays_ += n;
     ++passes_;
     useful_per_pass_.push_back(n ? static_cast<double>(useful) / n : 0.0);
@@ -341,9 +321,9 @@ bool Session::run_pass(const std::function<bool()>& stop) {
     arena_.execute([&] {
         tbb::task_group updates;
         updates.run([&] {
-            for (Tally& t : chunk_tallies_) forward_.drain(t);
+            for (PendingSamples& p : chunk_samples_) forward_.drain(p);
             if (gather_direct) {
-                direct_.drain(direct_stage_);  // the same sums as adding the whole stage
+                direct_.drain(direct_stage_);
                 ++direct_samples_;
             }
             if ((strategy_->learns() || guide_ || importance_) && weights_due())
@@ -515,7 +495,7 @@ std::vector<double> Session::illuminance_error() const {
 }
 
 void Session::record_rays(std::vector<std::vector<RayRecord>>* log) {
-    if (log) log->resize(chunk_tallies_.size());
+    if (log) log->resize(chunk_samples_.size());
     scene_.set_ray_log(log);
 }
 

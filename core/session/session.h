@@ -103,7 +103,7 @@ class Session {
         return openings_ && !openings_->empty() ? openings_.get() : nullptr;
     }
     bool run_pass(const std::function<bool()>& stop);
-    // Empty sums and chunks sized for the current receivers.
+    // Empty sums sized for the current receivers, and empty chunk buffers.
     void reset_results();
     // Whether the feedback weights are to be made again from the estimates after this pass.
     bool weights_due() const;
@@ -140,7 +140,7 @@ class Session {
 
     // Per-chunk staging for the pass under way; a chunk is a fixed share of the rays with its
     // own random stream, so results depend on the seed and thread count only.
-    std::vector<Tally> chunk_tallies_;
+    std::vector<PendingSamples> chunk_samples_;
     std::vector<RayScratch> chunk_scratch_;
     std::vector<std::vector<BounceGuide::Record>> chunk_guide_records_;
     std::vector<PathImportance::Feedback> chunk_importance_;
@@ -161,8 +161,8 @@ class Session {
     struct WeightInputs {
         std::vector<double> luminance, illuminance, luminance_variance, illuminance_variance;
     } weight_inputs_;
-    Tally direct_stage_;
-    std::vector<std::vector<uint32_t>> direct_rows_;  // per image row: its pixels in the stage
+    PendingSamples direct_stage_;
+    std::vector<std::vector<PendingSamples::Pixel>> direct_rows_;  // per image row, in the stage
 
     mutable std::mutex results_mutex_;
     Tally forward_, direct_;  // forward rays; direct light (one sample per pass)

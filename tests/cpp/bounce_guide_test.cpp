@@ -127,7 +127,7 @@ TEST(BounceGuide, BounceFeedbackCountsOnlyLaterVertices) {
     ASSERT_TRUE(weights.ready);
     const double wp = weights.pixel[0], ws = weights.sensor[0];
     RayScratch scratch(1, true);
-    Tally tally(3, 1);
+    PendingSamples samples(1);
     scratch.add_sensor(0, 5.0);  // vertex -1
     scratch.begin_vertex(-1);    // 0
     scratch.add_pixel(0, Rgb(1.0));
@@ -139,7 +139,7 @@ TEST(BounceGuide, BounceFeedbackCountsOnlyLaterVertices) {
     scratch.begin_vertex(1, RayScratch::kNoSlot, 0, second);  // 2
     scratch.add_pixel(2, Rgb(0.5));
     std::vector<BounceGuide::Record> records;
-    scratch.fold_into(tally, weights, &records);
+    scratch.fold_into(samples, weights, &records);
     ASSERT_EQ(records.size(), 2u);
     const double after0 = wp * 9.0 + ws * 4.0 + wp * 0.25, after1 = wp * 0.25;
     EXPECT_EQ(records[0].slot, 7u);
@@ -151,7 +151,7 @@ TEST(BounceGuide, BounceFeedbackCountsOnlyLaterVertices) {
     EXPECT_EQ(scratch.begin_vertex(-1), 0);
     scratch.add_guided_bounce(3, 1.0, 1.0);
     records.clear();
-    scratch.fold_into(tally, weights, &records);
+    scratch.fold_into(samples, weights, &records);
     ASSERT_EQ(records.size(), 1u);
     EXPECT_EQ(records[0].value, 0.0f);
 }
@@ -163,7 +163,7 @@ TEST(BounceGuide, SplitCopiesLearnFromTheirOwnBranch) {
     ASSERT_TRUE(weights.ready);
     const double wp = weights.pixel[0];
     RayScratch scratch(0, true);
-    Tally tally(3, 0);
+    PendingSamples samples(0);
     scratch.begin_vertex(-1);  // 0, where the path splits into three copies
     const int lit = scratch.add_guided_bounce(1, 1.0, 2.0);
     const int dark = scratch.add_guided_bounce(2, 1.0, 2.0);
@@ -176,7 +176,7 @@ TEST(BounceGuide, SplitCopiesLearnFromTheirOwnBranch) {
     scratch.resume_at(0);
     scratch.begin_vertex(0, RayScratch::kNoSlot, 0, dark);  // 3: in view of nothing
     std::vector<BounceGuide::Record> records;
-    scratch.fold_into(tally, weights, &records);
+    scratch.fold_into(samples, weights, &records);
     ASSERT_EQ(records.size(), 4u);
     EXPECT_EQ(records[0].slot, 1u);
     EXPECT_FLOAT_EQ(records[0].value, static_cast<float>((wp * 9.0 + wp * 1.0) * 4.0));

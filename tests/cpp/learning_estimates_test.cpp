@@ -225,21 +225,23 @@ TEST(RayScratchFeedback, CopiesFeedBackWhatTheUnsplitPathWould) {
     FeedbackWeights weights(4, 1);
     weights.pixel = {1, 1, 1, 1};
     weights.sensor = {2};
-    Tally tally(4, 1);
+    PendingSamples samples(1);
     RayScratch scratch(1, false);
     scratch.add_pixel(0, Rgb(3.0));  // before the split: counted as it is
     scratch.set_copies(4);
     for (int p = 0; p < 4; ++p) scratch.add_pixel(p, Rgb(0.25));
     scratch.add_sensor(0, 0.5);
-    const double q = scratch.fold_into(tally, weights);
+    const double q = scratch.fold_into(samples, weights);
     // Pixel 0: (3 + 2 x 0.25)²; pixels 1-3: (2 x 0.25)² each; the sensor: 2 x (2 x 0.5)².
     EXPECT_NEAR(q, 3.5 * 3.5 + 3 * 0.25 + 2 * 1.0, 1e-12);
+    Tally tally(4, 1);
+    tally.drain(samples);
     EXPECT_NEAR(tally.pixel_sq[0], 3.25 * 3.25, 1e-12);  // the film keeps the true values
     EXPECT_NEAR(tally.pixel_sq[1], 0.0625, 1e-12);
     EXPECT_NEAR(tally.sensor_sq[0], 0.25, 1e-12);
     // The next ray starts unsplit.
     scratch.add_pixel(2, Rgb(1.0));
-    EXPECT_NEAR(scratch.fold_into(tally, weights), 1.0, 1e-12);
+    EXPECT_NEAR(scratch.fold_into(samples, weights), 1.0, 1e-12);
 }
 
 // Every copy reaches the same sensor: the feedback is the mean over the copies of what each,
@@ -248,15 +250,15 @@ TEST(RayScratchFeedback, CopiesFeedBackWhatTheUnsplitPathWould) {
 TEST(RayScratchFeedback, CopiesThatReachOneSensorFeedBackWhatTheUnsplitPathWould) {
     FeedbackWeights weights(0, 1);
     weights.sensor = {1};
-    Tally tally(0, 1);
+    PendingSamples samples(1);
     RayScratch scratch(1, false);
     scratch.add_sensor(0, 0.5);  // before the split
     scratch.set_copies(4);
     for (const double lux : {0.25, 0.25, 0.1, 0.4}) scratch.add_sensor(0, lux);
     // (1/4) Σ_k (0.5 + 4 y_k)²: copies standing for paths that brought 1, 1, 0.4 and 1.6.
     const double unsplit = (1.5 * 1.5 + 1.5 * 1.5 + 0.9 * 0.9 + 2.1 * 2.1) / 4;
-    EXPECT_NEAR(scratch.fold_into(tally, weights), unsplit, 1e-12);
-    EXPECT_NEAR(tally.sensor_sq[0], 1.5 * 1.5, 1e-12);  // the film keeps the true value
+    EXPECT_NEAR(scratch.fold_into(samples, weights), unsplit, 1e-12);
+    EXPECT_NEAR(samples.sensor_sq[0], 1.5 * 1.5, 1e-12);  // the film keeps the true value
 }
 
 }  // namespace

@@ -52,7 +52,7 @@ TEST(PathImportance, RecordsHoldWhatEveryLaterVertexOfASplitPathAdded) {
     ASSERT_TRUE(weights.ready);
     const double wp = weights.pixel[0], ws = weights.sensor[0];
     RayScratch scratch(1, true);
-    Tally tally(4, 1);
+    PendingSamples samples(1);
     // Vertex 0 splits into copies that reach vertices 1 and 3; vertex 2 follows vertex 1.
     scratch.count_traced();  // the emitted segment: no vertex's
     EXPECT_EQ(scratch.begin_vertex(-1, 10, 2.0), 0);
@@ -69,7 +69,7 @@ TEST(PathImportance, RecordsHoldWhatEveryLaterVertexOfASplitPathAdded) {
     EXPECT_EQ(scratch.begin_vertex(0, 13, 1.0), 3);
     scratch.add_pixel(2, Rgb(0.5));
     PathImportance::Feedback feedback;
-    scratch.fold_into(tally, weights, nullptr, &feedback);
+    scratch.fold_into(samples, weights, nullptr, &feedback);
     ASSERT_EQ(feedback.records.size(), 3u);  // vertex 2 has no slot
     const PathImportance::Record &r0 = feedback.records[0], &r1 = feedback.records[1],
                                  &r3 = feedback.records[2];

@@ -38,7 +38,7 @@ struct Readings {
 
 Readings trace_rays(const LightTracer& tracer, const Receivers& receivers, int n, uint64_t seed) {
     const std::size_t sensors = receivers.sensors.size();
-    Tally tally(0, sensors);
+    PendingSamples samples(sensors);
     RayScratch scratch(sensors, false);
     const FeedbackWeights weights(0, sensors);
     Rng rng(seed, 1);
@@ -52,14 +52,14 @@ Readings trace_rays(const LightTracer& tracer, const Receivers& receivers, int n
         ray.flux = Rgb(1.0);
         tracer.trace(ray, rng, scratch);
         traced += scratch.traced();
-        scratch.fold_into(tally, weights);
+        scratch.fold_into(samples, weights);
     }
     Readings out;
     out.traced = traced / n;
     for (std::size_t s = 0; s < sensors; ++s) {
-        const double m = tally.sensor_sum[s] / n;
+        const double m = samples.sensor_sum[s] / n;
         out.mean.push_back(m);
-        out.variance.push_back(tally.sensor_sq[s] / n - m * m);
+        out.variance.push_back(samples.sensor_sq[s] / n - m * m);
     }
     return out;
 }

@@ -235,7 +235,7 @@ TEST(ScenePacket, TracerGivenItsFirstHitsReadsWhatItWouldAlone) {
     std::vector<Hit> hits(n);
     tracer.first_hits(rays.data(), n, hits.data());
     const FeedbackWeights weights(0, receivers.sensors.size());
-    Tally given(0, receivers.sensors.size()), alone(0, receivers.sensors.size());
+    PendingSamples given(receivers.sensors.size()), alone(receivers.sensors.size());
     RayScratch scratch(receivers.sensors.size(), false);
     for (int i = 0; i < n; ++i) {
         Rng a(11, i), b(11, i);
@@ -281,10 +281,10 @@ TEST(ScenePacket, TracerConnectsToMoreSensorsThanAPacketHolds) {
     ray.direction = {0, 0, 1};
     ray.flux = Rgb(2.0);
     RayScratch scratch(points.size(), false);
-    Tally tally(0, points.size());
+    PendingSamples samples(points.size());
     Rng rng(3, 1);
     tracer.trace(ray, rng, scratch);
-    scratch.fold_into(tally, FeedbackWeights(0, points.size()));
+    scratch.fold_into(samples, FeedbackWeights(0, points.size()));
     const Vec3 side{0, 0, 1};
     const double y = (ray.flux / std::acos(-1.0)).luminance();
     int lit = 0, through_glass = 0, unlit = 0;
@@ -298,7 +298,7 @@ TEST(ScenePacket, TracerConnectsToMoreSensorsThanAPacketHolds) {
             expected = y * t * proj_x * proj_s / (dist2 * dist2);
             through_glass += t > 0 && t < 1;
         }
-        EXPECT_NEAR(tally.sensor_sum[s], expected, 1e-12 * expected) << "sensor " << s;
+        EXPECT_NEAR(samples.sensor_sum[s], expected, 1e-12 * expected) << "sensor " << s;
         (expected > 0 ? lit : unlit) += 1;
     }
     EXPECT_GT(lit, Scene::kPacket);  // more than one packet's worth

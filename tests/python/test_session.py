@@ -41,9 +41,8 @@ def _same_results(a, b):
                          [(None, None), (1280, 720), (48, 36), (36, 48)])
 def test_restart_with_a_new_camera_equals_a_fresh_session(first_width, first_height):
     """Same seed and threads: a restarted session repeats a fresh one bit for bit. Also from
-    a film so large that it had fewer chunks (2 instead of 8 on 2 threads): restart sizes them
-    anew; and from a film of as many pixels seen from elsewhere (a new view in the viewport),
-    whose sums restart zeroes in place. Before the restart a pass is cancelled under way,
+    films of other sizes, whose buffers restart makes anew; and from a film of as many pixels
+    seen from elsewhere (a new view in the viewport), whose sums restart zeroes in place. Before the restart a pass is cancelled under way,
     as a view change does. With the fixed roulette: restart keeps what the learned one
     learned."""
     scene = fx.load_scene(str(SCENE))

@@ -1,0 +1,65 @@
+// A pass's samples wait in PendingSamples, one per ray and pixel, and reach the film's Tally
+// when it is drained: a ray's contributions to a pixel are one sample (summed, then squared),
+// two rays' are two.
+#include "film/tally.h"
+
+#include <gtest/gtest.h>
+
+#include "film/feedback_weights.h"
+
+namespace fenestra {
+namespace {
+
+TEST(Tally, DrainAddsEachRaysSamplesAndTheirSquaresThenEmptiesThem) {
+    const FeedbackWeights weights(3, 2);
+    RayScratch scratch(2, false);
+    PendingSamples samples(2);
+    // First ray: twice at pixel 2, whose view of its first vertex is its entry, and pixel 0.
+    scratch.add_pixel(2, Rgb(1.0, 2.0, 3.0));
+    scratch.add_pixel(0, Rgb(0.5));
+    scratch.add_pixel(2, Rgb(1.0));
+    scratch.set_entry(2);
+    scratch.add_sensor(1, 4.0);
+    scratch.fold_into(samples, weights);
+    // Second ray: pixel 2 again, no entry; sensor 1 twice.
+    scratch.add_pixel(2, Rgb(0.25));
+    scratch.add_sensor(1, 1.0);
+    scratch.add_sensor(1, 2.0);
+    scratch.fold_into(samples, weights);
+    // A ray that reached nothing is no sample.
+    scratch.fold_into(samples, weights);
+    samples.traced = 5;
+    ASSERT_EQ(samples.pixels.size(), 3u);
+    EXPECT_EQ(samples.useful, 2u);
+
+    Tally film(3, 2);
+    film.drain(samples);
+    EXPECT_TRUE(samples.pixels.empty());
+    EXPECT_EQ(samples.useful + samples.traced, 0u);
+    EXPECT_EQ(samples.sensor_sum[1], 0.0);
+    const Rgb first(2.0, 3.0, 4.0), second(0.25);
+    EXPECT_DOUBLE_EQ(film.pixel(2).r, first.r + second.r);
+    EXPECT_DOUBLE_EQ(film.pixel(2).b, first.b + second.b);
+    EXPECT_DOUBLE_EQ(film.pixel_sq[2], first.luminance() * first.luminance() +
+                                           second.luminance() * second.luminance());
+    EXPECT_DOUBLE_EQ(film.pixel_sq[0], 0.25);
+    EXPECT_EQ(film.pixel_sq[1], 0.0);
+    EXPECT_EQ(film.entries[2], 1.0);
+    EXPECT_EQ(film.entries[0], 0.0);
+    EXPECT_DOUBLE_EQ(film.sensor_sum[1], 7.0);
+    EXPECT_DOUBLE_EQ(film.sensor_sq[1], 4.0 * 4.0 + 3.0 * 3.0);
+    EXPECT_EQ(film.sensor_sum[0], 0.0);
+    EXPECT_EQ(film.useful, 2u);
+    EXPECT_EQ(film.traced, 5u);
+
+    // Drained again, the film adds to what it holds.
+    scratch.add_pixel(0, Rgb(0.5));
+    scratch.fold_into(samples, weights);
+    film.drain(samples);
+    EXPECT_DOUBLE_EQ(film.pixel(0).g, 1.0);
+    EXPECT_DOUBLE_EQ(film.pixel_sq[0], 0.5);
+    EXPECT_EQ(film.useful, 3u);
+}
+
+}  // namespace
+}  // namespace fenestra
