@@ -12,6 +12,7 @@ add_library(fenestra_core STATIC
   film/camera.cpp
   film/sensors.cpp
   film/feedback_weights.cpp
+  film/pending_samples.cpp
   film/tally.cpp
   emission/light_sources.cpp
   emission/uniform_emission.cpp

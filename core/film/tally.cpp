@@ -11,23 +11,29 @@ void Tally::clear() {
     useful = traced = 0;
 }
 
-void Tally::drain(PendingSamples& samples) {
-    for (const PendingSamples::Pixel& sample : samples.pixels) {
+void Tally::add(const std::vector<PendingSamples::Pixel>& samples) {
+    for (const PendingSamples::Pixel& sample : samples) {
         const uint32_t p = sample.pixel;
         pixel_rgb[3 * p] += sample.value.r;
         pixel_rgb[3 * p + 1] += sample.value.g;
         pixel_rgb[3 * p + 2] += sample.value.b;
-        const double y = sample.value.luminance();
-        pixel_sq[p] += y * y;
+        pixel_sq[p] += sample.square;
         entries[p] += sample.entries;
     }
+}
+
+void Tally::drain(PendingSamples& samples) {
+    add(samples.pixels());
+    samples.clear_pixels();
+    // Zeroed as they are added: one walk over the sensors, on the serial path between passes.
     for (std::size_t s = 0; s < sensor_sum.size(); ++s) {
         sensor_sum[s] += samples.sensor_sum[s];
         sensor_sq[s] += samples.sensor_sq[s];
+        samples.sensor_sum[s] = samples.sensor_sq[s] = 0.0;
     }
     useful += samples.useful;
     traced += samples.traced;
-    samples.clear();
+    samples.useful = samples.traced = 0;
 }
 
 Estimate estimate(double sum, double sum_sq, double n) {
@@ -127,7 +133,7 @@ double RayScratch::fold_into(PendingSamples& out, const FeedbackWeights& weights
             y_feedback += pixels_[i].feedback_scale * pixels_[i].value.luminance();
         }
         // The entry pixel is among pixels_: connect_to_camera added to it.
-        out.pixels.push_back({static_cast<uint32_t>(p), p == entry_ ? 1u : 0u, v});
+        out.add(static_cast<uint32_t>(p), v, p == entry_);
         const double y = v.luminance();
         sum_sq += weights.pixel[p] * y_feedback * y_feedback;
         moment += weights.pixel[p] * y * y;

@@ -33,7 +33,9 @@ struct Tally {
           sensor_sq(sensors),
           entries(pixels) {}
     void clear();
-    // Adds the samples, in their order, and clears them.
+    // Adds the samples in their order.
+    void add(const std::vector<PendingSamples::Pixel>& samples);
+    // Adds a chunk's samples (pixels, sensors, counts) and empties it.
     void drain(PendingSamples& samples);
     Rgb pixel(std::size_t i) const {
         return {pixel_rgb[3 * i], pixel_rgb[3 * i + 1], pixel_rgb[3 * i + 2]};

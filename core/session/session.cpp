@@ -128,10 +128,16 @@ void Session::reset_results() {
         feedback_weights_ = FeedbackWeights(pixels, sensors_n);
         weight_inputs_ = WeightInputs{};
     }
-    // Empty between passes (drained, or cleared by a discarded pass), but a restart may
-    // follow a throw.
-    chunk_samples_.assign(chunks, PendingSamples(sensors_n));
-    direct_stage_ = PendingSamples(sensors_n);
+    // Empty between passes (drained, or cleared by a discarded pass): cleared again, keeping
+    // the lists' capacity from view to view.
+    if (chunk_samples_.size() == std::size_t(chunks) &&
+        direct_stage_.sensor_sum.size() == sensors_n) {
+        for (PendingSamples& p : chunk_samples_) p.clear();
+        direct_stage_.clear();
+    } else {
+        chunk_samples_.assign(chunks, PendingSamples(sensors_n));
+        direct_stage_ = PendingSamples(sensors_n);
+    }
     chunk_scratch_.assign(chunks, RayScratch(sensors_n, options_.guiding || importance_));
     chunk_guide_records_.assign(chunks, {});
     chunk_importance_.assign(chunks, {});
@@ -261,6 +267,7 @@ bool Session::run_pass(const std::function<bool()>& stop) {
     auto discard = [&] {
         for (PendingSamples& p : chunk_samples_) p.clear();
         direct_stage_.clear();  // part of a direct pass may be in it
+        for (auto& row : direct_rows_) row.clear();
         for (auto& r : chunk_guide_records_) r.clear();
         for (auto& f : chunk_importance_) f.clear();
         for (auto& f : chunk_feedback_) f.clear();
@@ -271,11 +278,10 @@ bool Session::run_pass(const std::function<bool()>& stop) {
 
     const bool gather_direct = direct_samples_ < options_.direct_passes;
     if (gather_direct) {
-        // The stage is empty here. Most pixels see no sky, sun or emitter: only the others
-        // are kept, by row, and put in the stage in row order. Every sensor is written.
+        // The rows and the stage are empty here. Most pixels see no sky, sun or emitter: only
+        // the others are kept, by row, and added in row order. Every sensor is written.
         const uint64_t direct_seed = mix_seed(pass_seed, 0xD1EC7);
         const int w = width(), h = height();
-        for (auto& row : direct_rows_) row.clear();
         arena_.execute([&] {
             tbb::parallel_for(0, h, [&](int y) {
                 if (aborted || stop()) {
@@ -289,7 +295,8 @@ bool Session::run_pass(const std::function<bool()>& stop) {
                     for (int k = 0; k < n; ++k) {
                         const Rgb v = values[k];
                         if (v.r == 0 && v.g == 0 && v.b == 0) continue;
-                        direct_rows_[y].push_back({static_cast<uint32_t>(y * w + x0 + k), 0, v});
+                        direct_rows_[y].push_back({static_cast<uint32_t>(y * w + x0 + k), 0, v,
+                                                   v.luminance() * v.luminance()});
                     }
                 }
             });
@@ -304,8 +311,6 @@ bool Session::run_pass(const std::function<bool()>& stop) {
                 direct_stage_.sensor_sq[s] = e * e;
             });
         });
-        for (const auto& row : direct_rows_)
-            direct_stage_.pixels.insert(direct_stage_.pixels.end(), row.begin(), row.end());
         if (aborted) return discard();
     }
 
@@ -323,6 +328,10 @@ bool Session::run_pass(const std::function<bool()>& stop) {
         updates.run([&] {
             for (PendingSamples& p : chunk_samples_) forward_.drain(p);
             if (gather_direct) {
+                for (auto& row : direct_rows_) {
+                    direct_.add(row);
+                    row.clear();
+                }
                 direct_.drain(direct_stage_);
                 ++direct_samples_;
             }

@@ -161,8 +161,9 @@ class Session {
     struct WeightInputs {
         std::vector<double> luminance, illuminance, luminance_variance, illuminance_variance;
     } weight_inputs_;
+    // A pass's direct light: at the sensors, and per image row at the pixels that see light.
     PendingSamples direct_stage_;
-    std::vector<std::vector<PendingSamples::Pixel>> direct_rows_;  // per image row, in the stage
+    std::vector<std::vector<PendingSamples::Pixel>> direct_rows_;
 
     mutable std::mutex results_mutex_;
     Tally forward_, direct_;  // forward rays; direct light (one sample per pass)

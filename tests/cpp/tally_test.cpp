@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "film/feedback_weights.h"
 
 namespace fenestra {
@@ -29,12 +31,12 @@ TEST(Tally, DrainAddsEachRaysSamplesAndTheirSquaresThenEmptiesThem) {
     // A ray that reached nothing is no sample.
     scratch.fold_into(samples, weights);
     samples.traced = 5;
-    ASSERT_EQ(samples.pixels.size(), 3u);
+    ASSERT_EQ(samples.pixels().size(), 3u);
     EXPECT_EQ(samples.useful, 2u);
 
     Tally film(3, 2);
     film.drain(samples);
-    EXPECT_TRUE(samples.pixels.empty());
+    EXPECT_TRUE(samples.pixels().empty());
     EXPECT_EQ(samples.useful + samples.traced, 0u);
     EXPECT_EQ(samples.sensor_sum[1], 0.0);
     const Rgb first(2.0, 3.0, 4.0), second(0.25);
@@ -59,6 +61,39 @@ TEST(Tally, DrainAddsEachRaysSamplesAndTheirSquaresThenEmptiesThem) {
     EXPECT_DOUBLE_EQ(film.pixel(0).g, 1.0);
     EXPECT_DOUBLE_EQ(film.pixel_sq[0], 0.5);
     EXPECT_EQ(film.useful, 3u);
+}
+
+// A long list is merged pixel by pixel as it grows: the film gets the same sums, squares and
+// entries, and the list stays within twice the pixels it reached.
+TEST(Tally, MergedSamplesAddUpToTheSameFilm) {
+    const FeedbackWeights weights(5, 0);
+    RayScratch scratch(0, false);
+    PendingSamples listed(0, std::size_t{1} << 20), merged(0, 4);
+    std::size_t longest = 0;
+    for (int ray = 0; ray < 200; ++ray) {
+        const int p = (ray * 7) % 5;
+        const Rgb v(0.1 * ray, 1.0, 1.0 / (ray + 1));
+        for (PendingSamples* out : {&listed, &merged}) {
+            scratch.add_pixel(p, v);
+            if (ray % 3 == 0) scratch.set_entry(p);
+            scratch.fold_into(*out, weights);
+        }
+        longest = std::max(longest, merged.pixels().size());
+    }
+    EXPECT_EQ(listed.pixels().size(), 200u);
+    EXPECT_LE(longest, 10u);
+    Tally a(5, 0), b(5, 0);
+    a.drain(listed);
+    b.drain(merged);
+    for (int p = 0; p < 5; ++p) {
+        EXPECT_NEAR(b.pixel(p).r, a.pixel(p).r, 1e-12 * a.pixel(p).r) << p;
+        EXPECT_NEAR(b.pixel(p).b, a.pixel(p).b, 1e-12 * a.pixel(p).b) << p;
+        EXPECT_NEAR(b.pixel_sq[p], a.pixel_sq[p], 1e-12 * a.pixel_sq[p]) << p;
+        EXPECT_EQ(b.entries[p], a.entries[p]) << p;
+    }
+    EXPECT_EQ(b.useful, 200u);
+    // Emptied, the merged list starts over from its first threshold.
+    EXPECT_TRUE(merged.pixels().empty());
 }
 
 }  // namespace

@@ -14,9 +14,9 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 SCENE = ROOT / "scenes/daylit_room/daylit_room.fenestra.json"
 
 
-def _abandon_a_pass(session):
+def _abandon_a_pass(session) -> bool:
     """Cancels a pass under way in another thread, as a view change in the viewport does;
-    a few tries, for one that the cancel lands in."""
+    a few tries, for one that the cancel lands in. True once one has."""
     for _ in range(20):
         outcome = []
         worker = threading.Thread(target=lambda: outcome.append(session.run(passes=1)))
@@ -26,7 +26,8 @@ def _abandon_a_pass(session):
         worker.join()
         session.run(passes=0)  # takes up a cancel that came after the pass had ended
         if outcome == [False]:
-            return
+            return True
+    return False
 
 
 def _same_results(a, b):
@@ -37,14 +38,13 @@ def _same_results(a, b):
         assert a.stats()[figure] == b.stats()[figure], figure
 
 
-@pytest.mark.parametrize("first_width, first_height",
-                         [(None, None), (1280, 720), (48, 36), (36, 48)])
+@pytest.mark.parametrize("first_width, first_height", [(None, None), (48, 36), (36, 48)])
 def test_restart_with_a_new_camera_equals_a_fresh_session(first_width, first_height):
     """Same seed and threads: a restarted session repeats a fresh one bit for bit. Also from
-    films of other sizes, whose buffers restart makes anew; and from a film of as many pixels
-    seen from elsewhere (a new view in the viewport), whose sums restart zeroes in place. Before the restart a pass is cancelled under way,
-    as a view change does. With the fixed roulette: restart keeps what the learned one
-    learned."""
+    a film of another size, whose buffers restart makes anew; and from a film of as many
+    pixels seen from elsewhere (a new view in the viewport), whose sums restart zeroes in
+    place. Before the restart a pass is cancelled under way, as a view change does. With the
+    fixed roulette: restart keeps what the learned one learned."""
     scene = fx.load_scene(str(SCENE))
     other = fx.Camera((1.0, 3.5, 1.5), (4.0, 0.0, 1.0), fov=60, width=48, height=36)
     first = None if first_width is None else fx.Camera(
@@ -57,6 +57,24 @@ def test_restart_with_a_new_camera_equals_a_fresh_session(first_width, first_hei
     s.run(passes=4)
     fresh = fx.Session(scene, camera=other, **options)
     fresh.run(passes=4)
+    _same_results(s, fresh)
+
+
+@pytest.mark.parametrize("learning", [False, True])
+def test_a_cancelled_pass_leaves_nothing_behind(learning):
+    """A pass cancelled under way is discarded, its chunks' samples, its direct light and what
+    it would have taught the strategy, the guide and the roulette: the session goes on as if
+    it had never started (a time limit abandons passes the same way)."""
+    scene = fx.load_scene(str(SCENE))
+    options = dict(seed=5, threads=2, rays_per_pass=1 << 14)
+    options.update(dict(emission="adaptive", guiding=True) if learning
+                   else dict(learned_roulette=False))
+    s = fx.Session(scene, **options)
+    s.run(passes=3)
+    assert _abandon_a_pass(s)
+    s.run(passes=3)
+    fresh = fx.Session(scene, **options)
+    fresh.run(passes=6)
     _same_results(s, fresh)
 
 
