@@ -159,37 +159,41 @@ bool Session::run(int passes, double seconds) {
     const bool timed = seconds >= 0;
     if (passes < 0 && !timed) passes = 1;
     auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
+    // However run() ends, an exception too: the session is not left running (restart() would
+    // refuse it for good).
+    auto end_run = [&] {
+        std::lock_guard<std::mutex> lock(results_mutex_);
+        seconds_ += elapsed();
+        run_start_.reset();
+    };
     int done = 0;
     bool cancelled = false;
-    while (passes < 0 || done < passes) {
-        if (timed && elapsed() >= seconds) break;
-        // At the deadline the pass under way is abandoned, this run's first too: finished, a
-        // pass of 2^25 rays held a 1 s budget to 134 s.
-        auto stop = [&] { return cancel_requested_.load() || (timed && elapsed() >= seconds); };
-        if (!run_pass(stop)) {
-            cancelled = cancel_requested_.load();
-            break;
+    try {
+        while (passes < 0 || done < passes) {
+            if (timed && elapsed() >= seconds) break;
+            // At the deadline the pass under way is abandoned, this run's first too: finished,
+            // a pass of 2^25 rays held a 1 s budget to 134 s.
+            auto stop = [&] { return cancel_requested_.load() || (timed && elapsed() >= seconds); };
+            if (!run_pass(stop)) {
+                cancelled = cancel_requested_.load();
+                break;
+            }
+            ++done;
         }
-        ++done;
+    } catch (...) {
+        end_run();
+        throw;
     }
     // A cancel is consumed by the run it stopped (or that started after it).
     cancelled = cancel_requested_.exchange(false) || cancelled;
-    std::lock_guard<std::mutex> lock(results_mutex_);
-    seconds_ += elapsed();
-    run_start_.reset();
+    end_run();
     return !cancelled;
 }
 
-bool Session::run_pass(const std::function<bool()>& stop) {
-    const uint64_t n = sources_.total_flux() > 0 ? options_.rays_per_pass : 0;
+// The pass's forward rays, chunk by chunk, into the chunks' buffers; `aborted` once stopped.
+void Session::trace_forward(uint64_t n, uint64_t pass_seed, bool learns, bool learns_importance,
+                            std::atomic<bool>& aborted, const std::function<bool()>& stop) {
     const int chunks = static_cast<int>(chunk_samples_.size());
-    const uint64_t pass_seed = mix_seed(options_.seed, static_cast<uint64_t>(passes_));
-    // Every ray, zero or not: learned means count the rays that missed. None before there
-    // are weights: its zeros would only dilute them.
-    const bool learns = strategy_->learns() && feedback_weights_.ready;
-    const bool learns_importance = importance_ && feedback_weights_.ready;
-    std::atomic<bool> aborted{false};
-
     arena_.execute([&] {
         tbb::parallel_for(
             tbb::blocked_range<int>(0, chunks, 1),
@@ -262,56 +266,77 @@ bool Session::run_pass(const std::function<bool()>& stop) {
             },
             tbb::simple_partitioner());
     });
-    // A discarded pass leaves the chunks' buffers and the stage empty, as a finished one does:
-    // the next pass relies on it.
-    auto discard = [&] {
-        for (PendingSamples& p : chunk_samples_) p.clear();
-        direct_stage_.clear();  // part of a direct pass may be in it
-        for (auto& row : direct_rows_) row.clear();
-        for (auto& r : chunk_guide_records_) r.clear();
-        for (auto& f : chunk_importance_) f.clear();
-        for (auto& f : chunk_feedback_) f.clear();
-        for (auto& f : chunk_useful_flux_) f.clear();
-        return false;
-    };
-    if (aborted) return discard();
+}
 
-    const bool gather_direct = direct_samples_ < options_.direct_passes;
-    if (gather_direct) {
-        // The rows and the stage are empty here. Most pixels see no sky, sun or emitter: only
-        // the others are kept, by row, and added in row order. Every sensor is written.
-        const uint64_t direct_seed = mix_seed(pass_seed, 0xD1EC7);
-        const int w = width(), h = height();
-        arena_.execute([&] {
-            tbb::parallel_for(0, h, [&](int y) {
-                if (aborted || stop()) {
-                    aborted = true;
-                    return;
+// The pass's direct light at the receivers, into the rows and the stage (empty here). Most
+// pixels see no sky, sun or emitter: only the others are kept, by row, and added in row
+// order. Every sensor is written.
+void Session::gather_direct_light(uint64_t pass_seed, std::atomic<bool>& aborted,
+                                  const std::function<bool()>& stop) {
+    const uint64_t direct_seed = mix_seed(pass_seed, 0xD1EC7);
+    const int w = width(), h = height();
+    arena_.execute([&] {
+        tbb::parallel_for(0, h, [&](int y) {
+            if (aborted || stop()) {
+                aborted = true;
+                return;
+            }
+            for (int x0 = 0; x0 < w; x0 += Scene::kPacket) {
+                const int n = std::min(Scene::kPacket, w - x0);
+                Rgb values[Scene::kPacket];
+                direct_light_.camera_samples(x0, y, n, direct_seed, values);
+                for (int k = 0; k < n; ++k) {
+                    const Rgb v = values[k];
+                    if (v.r == 0 && v.g == 0 && v.b == 0) continue;
+                    direct_rows_[y].push_back({static_cast<uint32_t>(y * w + x0 + k), 0, v,
+                                               v.luminance() * v.luminance()});
                 }
-                for (int x0 = 0; x0 < w; x0 += Scene::kPacket) {
-                    const int n = std::min(Scene::kPacket, w - x0);
-                    Rgb values[Scene::kPacket];
-                    direct_light_.camera_samples(x0, y, n, direct_seed, values);
-                    for (int k = 0; k < n; ++k) {
-                        const Rgb v = values[k];
-                        if (v.r == 0 && v.g == 0 && v.b == 0) continue;
-                        direct_rows_[y].push_back({static_cast<uint32_t>(y * w + x0 + k), 0, v,
-                                                   v.luminance() * v.luminance()});
-                    }
-                }
-            });
-            tbb::parallel_for(std::size_t(0), sensor_count(), [&](std::size_t s) {
-                if (aborted || stop()) {
-                    aborted = true;
-                    return;
-                }
-                Rng rng(direct_seed, (1ULL << 40) + s);
-                double e = direct_light_.sensor_sample(s, rng);
-                direct_stage_.sensor_sum[s] = e;
-                direct_stage_.sensor_sq[s] = e * e;
-            });
+            }
         });
-        if (aborted) return discard();
+        tbb::parallel_for(std::size_t(0), sensor_count(), [&](std::size_t s) {
+            if (aborted || stop()) {
+                aborted = true;
+                return;
+            }
+            Rng rng(direct_seed, (1ULL << 40) + s);
+            double e = direct_light_.sensor_sample(s, rng);
+            direct_stage_.sensor_sum[s] = e;
+            direct_stage_.sensor_sq[s] = e * e;
+        });
+    });
+}
+
+// A discarded pass leaves the chunks' buffers and the direct stage empty, as a finished one
+// does: the next pass relies on it.
+void Session::discard_pass() {
+    for (PendingSamples& p : chunk_samples_) p.clear();
+    direct_stage_.clear();
+    for (auto& row : direct_rows_) row.clear();
+    for (auto& r : chunk_guide_records_) r.clear();
+    for (auto& f : chunk_importance_) f.clear();
+    for (auto& f : chunk_feedback_) f.clear();
+    for (auto& f : chunk_useful_flux_) f.clear();
+}
+
+bool Session::run_pass(const std::function<bool()>& stop) {
+    const uint64_t n = sources_.total_flux() > 0 ? options_.rays_per_pass : 0;
+    const uint64_t pass_seed = mix_seed(options_.seed, static_cast<uint64_t>(passes_));
+    // Every ray, zero or not: learned means count the rays that missed. None before there
+    // are weights: its zeros would only dilute them.
+    const bool learns = strategy_->learns() && feedback_weights_.ready;
+    const bool learns_importance = importance_ && feedback_weights_.ready;
+    const bool gather_direct = direct_samples_ < options_.direct_passes;
+    std::atomic<bool> aborted{false};
+    try {
+        trace_forward(n, pass_seed, learns, learns_importance, aborted, stop);
+        if (!aborted && gather_direct) gather_direct_light(pass_seed, aborted, stop);
+    } catch (...) {  // out of memory in a chunk: part of its rays' samples are there
+        discard_pass();
+        throw;
+    }
+    if (aborted) {
+        discard_pass();
+        return false;
     }
 
     std::lock_guard<std::mutex> lock(results_mutex_);

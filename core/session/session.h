@@ -103,6 +103,11 @@ class Session {
         return openings_ && !openings_->empty() ? openings_.get() : nullptr;
     }
     bool run_pass(const std::function<bool()>& stop);
+    void trace_forward(uint64_t n, uint64_t pass_seed, bool learns, bool learns_importance,
+                       std::atomic<bool>& aborted, const std::function<bool()>& stop);
+    void gather_direct_light(uint64_t pass_seed, std::atomic<bool>& aborted,
+                             const std::function<bool()>& stop);
+    void discard_pass();
     // Empty sums sized for the current receivers, and empty chunk buffers.
     void reset_results();
     // Whether the feedback weights are to be made again from the estimates after this pass.
