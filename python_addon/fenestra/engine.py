@@ -45,15 +45,21 @@ def session_options(settings) -> dict:
                 learned_roulette=settings.learned_roulette, aim_at_glass=settings.aim_at_glass)
 
 
-def store_lux(object_name: str, lux: np.ndarray) -> str | None:
+def store_lux(object_name: str, lux: np.ndarray | None) -> str | None:
     """Writes `lux` (one value per face) to the object's mesh as the FLOAT face attribute
-    fenestra_lux. Returns a warning, or None."""
+    fenestra_lux; None removes an older one. Returns a warning, or None."""
     obj = bpy.data.objects.get(object_name)
     if obj is None or obj.type != "MESH":
         return f"sensor grid '{object_name}' no longer exists"
     mesh = obj.data
     if obj.mode == "EDIT":
         return f"sensor grid '{object_name}' is in Edit Mode: illuminance not stored"
+    if lux is None:
+        if LUX_ATTRIBUTE in mesh.attributes:
+            mesh.attributes.remove(mesh.attributes[LUX_ATTRIBUTE])
+            mesh.update()
+            caches.clear_all()
+        return None
     if len(mesh.polygons) != len(lux):
         return (f"sensor grid '{object_name}': {len(lux)} sensors but the mesh has "
                 f"{len(mesh.polygons)} faces (a modifier changes them): illuminance not stored")
@@ -206,6 +212,8 @@ class FenestraRenderEngine(ViewportMixin, bpy.types.RenderEngine):
             with _rendered_lock:
                 for group in exported.sensor_groups:
                     _rendered[group.object_name] = lux[group.start:group.start + group.count]
+                for name in exported.unstored_grids:
+                    _rendered[name] = None
 
     def _cancelled_before(self, step: str) -> bool:
         """Esc during the export or the scene build (BVH) is seen only once that step ends:

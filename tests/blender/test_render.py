@@ -77,12 +77,15 @@ def test_engine_render_stores_lux(empty_file):
 
 def test_linked_duplicate_grids_are_measured_but_not_stored_on_their_shared_mesh(empty_file):
     """Alt+D: two grids, one mesh. Each has its own sensors, but the mesh holds one result:
-    storing both left one grid showing the other's lux. Neither is stored, and the export
-    says why; a grid with a mesh of its own still gets its result."""
+    storing both left one grid showing the other's lux. Neither is stored (an older result
+    on the mesh is removed), and the export says why; a grid with a mesh of its own still
+    gets its result."""
     import bpy
     from fenestra.export import export_depsgraph
     scenes.build_blender(empty_file, passes=2, seed=OPTIONS["seed"])
     grid = bpy.data.objects["sensors"]
+    bpy.ops.render.render()  # a result from before the duplicate
+    assert "fenestra_lux" in grid.data.attributes
     linked = grid.copy()  # shares grid.data
     linked.location.z += 0.7
     empty_file.collection.objects.link(linked)
@@ -94,10 +97,11 @@ def test_linked_duplicate_grids_are_measured_but_not_stored_on_their_shared_mesh
     faces = len(grid.data.polygons)
     assert len(exported.sensors.points) == 3 * faces  # all three measured
     assert [g.object_name for g in exported.sensor_groups] == [single.name]
+    assert sorted(exported.unstored_grids) == sorted([grid.name, linked.name])
     assert any("share one mesh" in w and repr(grid.name) in w and repr(linked.name) in w
                for w in exported.warnings), exported.warnings
     bpy.ops.render.render()
-    assert "fenestra_lux" not in grid.data.attributes
+    assert "fenestra_lux" not in grid.data.attributes  # the old result is not shown as theirs
     assert "fenestra_lux" in single.data.attributes
 
 

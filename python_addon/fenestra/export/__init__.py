@@ -22,6 +22,9 @@ class Export:
     camera: object = None  # fx.Camera or None
     sensors: object = None  # fx.Sensors or None
     sensor_groups: list = field(default_factory=list)  # [SensorGroup]
+    # Grids measured whose result cannot be stored (they share a mesh): an older result on
+    # the mesh is removed, so that it is not shown as theirs.
+    unstored_grids: list = field(default_factory=list)  # object names
     warnings: list = field(default_factory=list)  # each once
     seconds: float = 0.0
     triangle_count: int = 0
@@ -124,7 +127,7 @@ def export_depsgraph(depsgraph, *, camera_required: bool = True,
     if camera is None and camera_required:
         raise ValueError("the scene has no camera (set Scene > Camera)")
 
-    sensors, groups = None, []
+    sensors, groups, unstored = None, [], []
     if sensor_records:
         sensor_records.sort(key=lambda r: r[0])
         # A result is stored on the grid's mesh: linked duplicates, measured apart, cannot
@@ -133,6 +136,7 @@ def export_depsgraph(depsgraph, *, camera_required: bool = True,
         for _name, original_name, _c, _n, instanced, mesh_key in sensor_records:
             if not instanced:
                 grids_of_mesh.setdefault(mesh_key, []).append(original_name)
+        unstored = [n for names in grids_of_mesh.values() if len(names) > 1 for n in names]
         for names in grids_of_mesh.values():
             if len(names) > 1:
                 warn(f"sensor grids {', '.join(repr(n) for n in names)} share one mesh (linked "
@@ -148,5 +152,5 @@ def export_depsgraph(depsgraph, *, camera_required: bool = True,
         if at:
             sensors = _core.Sensors(np.vstack(points), np.vstack(normals))
 
-    return Export(fx_scene, camera, sensors, groups, list(warn),
+    return Export(fx_scene, camera, sensors, groups, unstored, list(warn),
                   time.perf_counter() - start, total)
