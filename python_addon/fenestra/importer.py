@@ -269,6 +269,8 @@ def import_scene(fx_scene, scene=None, collection=None, table_path=None) -> Impo
         out.sensors = make_sensor_grid(fx_scene.sensors, collection)
     if fx_scene.region is not None:
         scene["fenestra_region"] = list(fx_scene.region)  # (x0, y0, x1, y1), for scripts
+        if fx_scene.camera is not None:  # what its pixels are of
+            scene["fenestra_region_film"] = [fx_scene.camera.width, fx_scene.camera.height]
     scene.render.engine = "FENESTRA"
     return out
 

@@ -131,15 +131,26 @@ class FENESTRA_OT_select_tagged(bpy.types.Operator):
 
 def _keep_measurement_region(scene, exported) -> None:
     """Gives the exported scene the measurement region an imported scene file had
-    (scene["fenestra_region"]); one that no longer fits the film is left out, with a
-    warning."""
+    (scene["fenestra_region"], in pixels of the film scene["fenestra_region_film"]). Without
+    a camera, or with another film size (the same pixels would be another part of the view),
+    it is left out, with a warning."""
     region = scene.get("fenestra_region")
-    if region is None or exported.camera is None:
+    if region is None:
         return
-    try:
-        exported.scene.region = tuple(int(v) for v in region)
-    except (TypeError, ValueError) as error:
-        exported.warnings.append(f"scene['fenestra_region'] left out: {error}")
+    film = scene.get("fenestra_region_film")
+    camera = exported.camera
+    if camera is None:
+        problem = "the scene has no camera"
+    elif film is not None and list(film) != [camera.width, camera.height]:
+        problem = (f"it was set on a {film[0]} x {film[1]} film, and the camera's is "
+                   f"{camera.width} x {camera.height}")
+    else:
+        try:
+            exported.scene.region = tuple(int(v) for v in region)
+            return
+        except (TypeError, ValueError) as error:
+            problem = str(error)
+    exported.warnings.append(f"scene['fenestra_region'] left out: {problem}")
 
 
 class FENESTRA_OT_export_scene(bpy.types.Operator, ExportHelper):

@@ -73,8 +73,8 @@ def test_generated_blend_exports_the_scene_file(addon, tmp_path, directory, scen
     written = tmp_path / f"{directory}_again.fenestra.json"
     assert bpy.ops.fenestra.export_scene(filepath=str(written)) == {"FINISHED"}
     assert fx.load_scene(str(written)).region == reference.region
-    # One that no longer fits the film (the resolution was lowered) is left out.
-    bpy.context.scene.render.resolution_percentage = 10
+    # On a film of another size (the resolution was lowered) it is left out.
+    bpy.context.scene.render.resolution_percentage = 90
     assert bpy.ops.fenestra.export_scene(filepath=str(written)) == {"FINISHED"}
     assert fx.load_scene(str(written)).region is None
 
