@@ -28,7 +28,7 @@ Camera::Camera(Vec3 position_, Vec3 look_at_, Vec3 up_, double fov, int w, int h
     if (length(up) == 0) throw std::invalid_argument("camera up must not be (0, 0, 0)");
     forward_ = normalize(f);
     Vec3 r = cross(forward_, up);
-    if (length(r) < 1e-9)
+    if (length(r) < 1e-9 * length(up))  // relative: a tiny up is as good as any
         throw std::invalid_argument("camera up is parallel to the view direction");
     right_ = normalize(r);
     down_ = cross(forward_, right_);

@@ -11,17 +11,20 @@ import time
 import numpy as np
 
 
-def _number(kind: type, low: float, low_included: bool = True):
-    """An argparse type: a finite `kind` at or above (or, not included, above) `low`."""
-    bound = ("an integer " if kind is int else "a finite number ") + \
-        (f">= {low}" if low_included else f"> {low}")
+def _number(kind: type, low: float, low_included: bool = True, high: float = math.inf):
+    """An argparse type: a finite `kind` at or above (or, not included, above) `low`, and at
+    most `high`."""
+    what = "an integer" if kind is int else "a finite number"
+    bound = f"{what} {'>=' if low_included else '>'} {low}" + \
+        (f" and <= {high}" if high < math.inf else "")
 
     def parse(text: str):
         try:
             value = kind(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-        if not math.isfinite(value) or value < low or (value == low and not low_included):
+            raise argparse.ArgumentTypeError(f"not {what}: {text!r}") from None
+        if not math.isfinite(value) or value < low or (value == low and not low_included) \
+                or value > high:
             raise argparse.ArgumentTypeError(f"must be {bound}, got {text}")
         return value
 
@@ -37,7 +40,7 @@ def _parser() -> argparse.ArgumentParser:
                    choices=["uniform", "portal", "adaptive", "portal+adaptive"],
                    help="how forward rays are emitted (default: portal+adaptive, the least "
                         "noisy at equal time on every scene benchmarked, tagged or not)")
-    r.add_argument("--defensive", type=float, default=None,
+    r.add_argument("--defensive", type=_number(float, 0, high=1), default=None,
                    help="fraction of rays emitted by `uniform` (default: the strategy's)")
     r.add_argument("--guiding", action="store_true",
                    help="learn where diffuse bounces should go (helps light through narrow "
@@ -51,9 +54,10 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--seconds", type=_number(float, 0, low_included=False), default=None,
                    help="time budget")
     r.add_argument("--passes", type=_number(int, 1), default=None, help="pass budget")
-    r.add_argument("--seed", type=_number(int, 0), default=0)
-    r.add_argument("--threads", type=_number(int, 0), default=0, help="0: all cores")
-    r.add_argument("--rays-per-pass", type=_number(int, 1), default=1 << 16)
+    r.add_argument("--seed", type=_number(int, 0, high=2**64 - 1), default=0)
+    r.add_argument("--threads", type=_number(int, 0, high=2**31 - 1), default=0,
+                   help="0: all cores")
+    r.add_argument("--rays-per-pass", type=_number(int, 1, high=2**64 - 1), default=1 << 16)
     r.add_argument("--exposure", type=_number(float, 0), default=0.0,
                    help="PNG exposure multiplier (0: automatic)")
     r.add_argument("--out", default="out", help="output directory")

@@ -206,13 +206,17 @@ def test_sun_from_lamp(empty_file):
     (False, "CIE", "no Sun lamp in the scene: the CIE sky uses the manual sun elevation and "
                    "azimuth"),
     (False, "UNIFORM", None)])
+@pytest.mark.parametrize("cie_type", [12, 16])
 def test_a_missing_sun_lamp_is_reported_where_the_sun_matters(empty_file, use_sun, sky_model,
-                                                              expected):
+                                                              expected, cie_type):
     import bpy
     from fenestra.export.sun import sun_spec
     scenes.build_blender(empty_file)
     world = bpy.context.scene.world.fenestra
     world.sun_position, world.use_sun, world.sky_model = "LAMP", use_sun, sky_model
+    world.cie_type = cie_type
+    if cie_type == 16 and expected:  # the overcast sky is the same wherever the sun is
+        expected = "no Sun lamp in the scene: no direct sun" if use_sun else None
     warnings = []
     spec = sun_spec(world, bpy.context.evaluated_depsgraph_get(), warnings.append)
     assert spec.normal_illuminance == 0.0

@@ -353,6 +353,7 @@ def test_camera_zero_film(width, height):
 def test_camera_up_of_zero_length_or_along_the_view(up, message):
     with pytest.raises(ValueError, match=message):
         fx.Camera((0, 0, 1), (0, 1, 1), up=up, width=4, height=3)
+    fx.Camera((0, 0, 1), (0, 1, 1), up=(0, 0, 1e-12), width=4, height=3)  # tiny, but an up
 
 
 def test_sensor_normal_of_zero_length():

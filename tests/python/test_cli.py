@@ -72,13 +72,17 @@ def test_unreadable_scene_is_a_clear_error(tmp_path, capsys):
 @pytest.mark.parametrize("option, value", [("--rays-per-pass", "-5"), ("--seed", "-1"),
                                            ("--passes", "0"), ("--seconds", "0"),
                                            ("--seconds", "-1"), ("--exposure", "nan"),
-                                           ("--exposure", "-2"), ("--threads", "-2")])
+                                           ("--exposure", "-2"), ("--threads", "-2"),
+                                           ("--defensive", "2"), ("--seed", str(2**70)),
+                                           ("--threads", str(3 * 10**9)),
+                                           ("--passes", "1.5")])
 def test_bad_numbers_are_refused_before_rendering(tmp_path, capsys, option, value):
     out = tmp_path / "out"
     with pytest.raises(SystemExit) as exit_:
         cli.main(["render", str(DAYLIT_ROOM), option, value, "--out", str(out)])
     assert exit_.value.code == 2
-    assert f"argument {option}: must be" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert f"argument {option}: must be" in err or f"argument {option}: not an integer" in err, err
     assert not out.exists()
 
 

@@ -12,6 +12,9 @@ import numpy as np
 from .. import solar
 
 DEFAULT_ANGULAR_DIAMETER = 0.53
+# CIE skies whose luminance does not depend on where the sun is: ISO 15469 types 1, 3 and 5
+# (indicatrix c = e = 0) and the traditional overcast sky, 16.
+SUN_FREE_CIE_TYPES = {1, 3, 5, 16}
 
 
 @dataclass
@@ -65,11 +68,12 @@ def sun_spec(world_settings, depsgraph, warn: Callable[[str], None]) -> Optional
             warn(f"{len(lamps)} Sun lamps; using '{chosen[0].name}' (choose one in the World "
                  f"panel)")
     if chosen is None:
-        # Said only where the sun matters: its direct light, or a CIE sky's gradation.
+        # Said only where the sun matters: its direct light, or a CIE sky that brightens
+        # toward it.
         missing = [what for what, matters in
                    (("no direct sun", s.use_sun),
                     ("the CIE sky uses the manual sun elevation and azimuth",
-                     s.sky_model == "CIE")) if matters]
+                     s.sky_model == "CIE" and s.cie_type not in SUN_FREE_CIE_TYPES)) if matters]
         if s.sun_object is None and missing:
             warn(f"no Sun lamp in the scene: {'; '.join(missing)}")
         return SunSpec(s.sun_elevation, s.sun_azimuth, 0.0, source="no lamp")
