@@ -24,8 +24,8 @@ class alignas(64) PendingSamples {
         double square;
     };
     // A list this long is merged pixel by pixel, and again each time it doubles: a very large
-    // pass (2^25 rays) would otherwise list ~1 GB per chunk; merged, a chunk holds at most
-    // twice the pixels it reached.
+    // pass (2^25 rays) would otherwise list more than 1 GB over its chunks; merged, a chunk
+    // holds at most twice the pixels it reached.
     static constexpr std::size_t kMergeAt = std::size_t{1} << 16;
 
     PendingSamples() = default;

@@ -136,9 +136,9 @@ def export_depsgraph(depsgraph, *, camera_required: bool = True,
         for _name, original_name, _c, _n, instanced, mesh_key in sensor_records:
             if not instanced:
                 grids_of_mesh.setdefault(mesh_key, []).append(original_name)
-        unstored = [n for names in grids_of_mesh.values() if len(names) > 1 for n in names]
         for names in grids_of_mesh.values():
             if len(names) > 1:
+                unstored += names
                 warn(f"sensor grids {', '.join(repr(n) for n in names)} share one mesh (linked "
                      f"duplicates): each is measured, but their illuminance is not stored "
                      f"(Object > Relations > Make Single User > Object & Data)")
