@@ -200,7 +200,8 @@ class FenestraRenderEngine(ViewportMixin, bpy.types.RenderEngine):
             if outcome.status == "done" and stats["passes"] == 0:
                 self.report({"WARNING"}, f"Fenestra: the Time Limit ran out before a pass of "
                                          f"{settings.rays_per_pass} rays finished: nothing "
-                                         f"was rendered (lower Rays per Pass)")
+                                         f"was rendered (raise the Time Limit or lower Rays "
+                                         f"per Pass)")
         finally:
             self.end_result(result)
         if outcome.status == "cancelled":
