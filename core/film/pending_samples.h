@@ -34,8 +34,11 @@ class alignas(64) PendingSamples {
 
     // One independent sample: a forward ray's contributions to the pixel, summed (see
     // RayScratch), or the pixel's direct light in one pass.
+    static Pixel sample(uint32_t pixel, Rgb value, bool entry) {
+        return {pixel, entry ? 1u : 0u, value, value.luminance() * value.luminance()};
+    }
     void add(uint32_t pixel, Rgb value, bool entry) {
-        pixels_.push_back({pixel, entry ? 1u : 0u, value, value.luminance() * value.luminance()});
+        pixels_.push_back(sample(pixel, value, entry));
         if (pixels_.size() >= merge_at_) merge();
     }
     const std::vector<Pixel>& pixels() const { return pixels_; }

@@ -288,8 +288,8 @@ void Session::gather_direct_light(uint64_t pass_seed, std::atomic<bool>& aborted
                 for (int k = 0; k < n; ++k) {
                     const Rgb v = values[k];
                     if (v.r == 0 && v.g == 0 && v.b == 0) continue;
-                    direct_rows_[y].push_back({static_cast<uint32_t>(y * w + x0 + k), 0, v,
-                                               v.luminance() * v.luminance()});
+                    direct_rows_[y].push_back(
+                        PendingSamples::sample(static_cast<uint32_t>(y * w + x0 + k), v, false));
                 }
             }
         });
