@@ -6,8 +6,7 @@ Sessions run with the camera only (no sensors), so the learned density serves th
 is measured.
 
 Targets: inner room adaptive >= 3x and portal+adaptive >= 5x lower RMS than uniform; house
-adaptive >= 6x (the article: 1.66x and 4.25x). `house_far_ground` is the house on a ground
-out to near the horizon.
+adaptive >= 6x (the article: 1.66x and 4.25x).
 """
 from __future__ import annotations
 
@@ -21,29 +20,26 @@ from perf_doc import ROOT, update_section
 RESULTS = ROOT / "bench" / "results"
 # Scene file, strategies, and the reference's strategy: one unbiased for any marking and not
 # among the learned ones where it can be helped, so a heavy tail they share with it (light
-# their learned part has not found yet) does not flatter them.
+# their learned part has not found yet) does not flatter them. On the houses `portal+adaptive`
+# is by far the least noisy (`adaptive`'s 240 s reference had a per-pixel σ of 403 cd/m² in
+# session 26, its heavy tail), so it makes the reference there.
 SCENES = {
     "inner_room": ("scenes/inner_room/inner_room.fenestra.json",
                    ["uniform", "portal", "adaptive", "portal+adaptive"], "portal"),
     "house": ("scenes/house/house_tagged.fenestra.json",
-              ["uniform", "adaptive", "portal+adaptive"], "adaptive"),
+              ["uniform", "adaptive", "portal+adaptive"], "portal+adaptive"),
     "house_snow": ("scenes/house/house_snow.fenestra.json",
-                   ["uniform", "adaptive", "portal+adaptive"], "adaptive"),
-    # The tagged house on a ground out to near the horizon (make_house.FAR_GROUND); built here.
-    # `portal+adaptive` is by far the least noisy there, so it makes the reference.
-    "house_far_ground": ("bench/results/house_far_ground.fenestra.json",
-                         ["uniform", "adaptive", "portal+adaptive"], "portal+adaptive"),
+                   ["uniform", "adaptive", "portal+adaptive"], "portal+adaptive"),
 }
-# Without aiming bounces outside at the glass (Session(aim_at_glass=False)), on the houses.
-UNAIMED = {"house": ["adaptive"], "house_far_ground": ["uniform", "adaptive"]}
+# Without aiming bounces outside at the glass (Session(aim_at_glass=False)).
+UNAIMED = {"house": ["uniform", "adaptive"]}
 # What a scene's table should say of its file.
 NOTES = {"house_snow": "The snow file tags no face: its `portal+adaptive` rows emit through the "
                        "glass panes, which stand in for the portals."}
 # The same scene with no face tagged, where the glass panes stand in for the portals (on the
 # inner room the window's pane alone: its doorway and the gap are unglazed).
 UNTAGGED = {"inner_room": "bench/results/inner_room_untagged.fenestra.json",
-            "house": "scenes/house/house.fenestra.json",
-            "house_far_ground": "bench/results/house_far_ground_untagged.fenestra.json"}
+            "house": "scenes/house/house.fenestra.json"}
 
 
 def inner_room_untagged() -> None:
@@ -52,16 +48,6 @@ def inner_room_untagged() -> None:
     import make_inner_room
     RESULTS.mkdir(parents=True, exist_ok=True)
     make_inner_room.build(tagged=False).save(str(ROOT / UNTAGGED["inner_room"]))
-
-
-def house_far_ground() -> None:
-    import sys
-    sys.path.insert(0, str(ROOT / "scenes" / "house"))
-    import make_house
-    RESULTS.mkdir(parents=True, exist_ok=True)
-    for tagged, file in ((True, SCENES["house_far_ground"][0]),
-                         (False, UNTAGGED["house_far_ground"])):
-        make_house.build(tagged=tagged, ground=make_house.FAR_GROUND).save(str(ROOT / file))
 
 
 def learn_seconds(file: str, emission: str, seconds: float) -> float:
@@ -106,8 +92,6 @@ def main() -> None:
     args = p.parse_args()
     for name in args.scenes:
         file, strategies, ref_emission = SCENES[name]
-        if name == "house_far_ground":
-            house_far_ground()
         if name == "inner_room":
             inner_room_untagged()
         path = str(ROOT / file)

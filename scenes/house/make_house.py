@@ -26,7 +26,8 @@ floor and roof is a solid box, and boxes overlap wherever they meet, so no seam 
   (`window_<facade>_<storey>_<i>`).
 - Front door in the north wall of the hall (x 4.6..5.6, z 0.02..2.1), closed by an opaque leaf
   (0.5) 5 cm thick that reaches 2 cm into the jambs, head and sill.
-- Ground: a 36 x 36 m square at z = 0 around the house, ρ 0.2 (0.85 in the snow variant), with
+- Ground: a 300 x 300 m square at z = 0 around the house, ρ 0.2 (0.85 in the snow variant),
+  reaching to within ~2° below the horizon of every window (as the README asks of a model), with
   a hole x 0.1..9.9, y 0.1..7.9: its edge lies inside the exterior walls, so it never meets a
   floor face in the same plane.
 - Materials (Diffuse): interior walls 0.65, ceilings 0.8, floors 0.35, facade 0.5, roof 0.3.
@@ -45,10 +46,8 @@ doorways. The snow variant sends more light in by reflection from the ground, th
 every window.
 
 Camera (160 x 120): in the upper SW bedroom at (4.6, 0.6, 4.7), 1.7 m above its floor, looking
-north-west: the west wall with its window on the left (sky above the horizon; below it the
-view passes beyond the ground's edge, ~15° down, so it is black: the region reads ~14% less
-than with ground out to 300 m, docs/PERFORMANCE.md session 25), the corner, the west window's sun patch
-on the floor, and the north wall on the right with the open doorway into the study (its west
+north-west: the west wall with its window on the left (sky above the horizon, the ground below
+it), the corner, the west window's sun patch on the floor, and the north wall on the right with the open doorway into the study (its west
 wall, a sliver of its window and its sun patch). `scene.region` = (128, 28, 152, 52) is the
 bedroom's north wall right of the doorway, x 3.0..3.8, z 4.4..5.2 (1.4..2.2 m above the floor):
 out of the sun (`region_surfaces` checks both), lit by the sun patches, the skylight through
@@ -66,7 +65,7 @@ Three files are written, the same geometry each time:
 `build(closed=True)` (not written) adds a black box 2 cm thick over every pane, reaching 1 cm
 into its reveal: the house is then closed, and every sensor and every pixel must read exactly 0
 with the sun and sky on (tests/python/test_house_scene.py; also checked with 10^8 uniform and
-4 x 10^7 adaptive rays, ground 0.2 and 0.85).
+4 x 10^7 adaptive rays, ground 0.2 and 0.85, on the 36 m ground it had until session 32).
 
 Usage: python3 make_house.py [OUTPUT_DIR]   (default: this script's directory)
 """
@@ -97,11 +96,10 @@ ROOF = (5.8, 6.1)                     # roof slab z range
 EAVES = 0.3
 SILL, WINDOW_H = 0.9, 1.4             # above each floor
 DOOR_W, DOOR_H = 0.9, 2.1             # interior doorways
-GROUND = 36.0
-# A ground out to within ~2° below the camera's horizon, as the README asks of a model: the
-# 36 m square ends 13 m past the west facade, and the camera sees black through that window
-# below ~15°. bench/adaptive_convergence.py builds the house on it too (`house_far_ground`).
-FAR_GROUND = 300.0
+# The ground's side: out to within ~2° below the windows' horizon. A 36 m square (sessions
+# 1-31) ended 13 m past the west facade: the upper windows got no ground light from the band
+# between the horizon and 15-20° below it, and the region read 14% dark (snow: 33%).
+GROUND = 300.0
 
 # Interior walls, per storey: (axis, centre line, from, to, [doorway starts]) where axis 1 is a
 # wall running along x at y = centre (thickness along y) and axis 0 one along y at x = centre.

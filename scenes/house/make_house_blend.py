@@ -10,7 +10,7 @@ scene["fenestra_region"] keeps the measurement region of the scene file.
 
 Usage (from the repository root):
     blender -b --factory-startup --python scenes/house/make_house_blend.py [-- OUT.blend]
-    blender -b scenes/house/house.blend --addons fenestra -E FENESTRA -f 1
+    blender -b --addons fenestra scenes/house/house.blend -E FENESTRA -f 1
 """
 import pathlib
 import sys

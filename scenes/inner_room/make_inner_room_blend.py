@@ -10,7 +10,7 @@ measurement region of the scene file.
 Usage (from the repository root):
     blender -b --factory-startup --python scenes/inner_room/make_inner_room_blend.py [-- OUT.blend]
 then render it headless:
-    blender -b scenes/inner_room/inner_room.blend --addons fenestra -E FENESTRA -f 1
+    blender -b --addons fenestra scenes/inner_room/inner_room.blend -E FENESTRA -f 1
 (`--addons fenestra` when the add-on is not enabled in the preferences; tools/install_blender_addon.sh
 enables it).
 """

@@ -32,36 +32,34 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 HOUSE_DIR = ROOT / "scenes" / "house"
 
 RAYS_PER_PASS = 1 << 16
-# The region (the bedroom's north wall, out of the sun) is the expensive part. With `uniform`
-# only about one pass in five puts light on it (median per-pass contribution 0). With
-# `adaptive` the bulk is well sampled, but part of the mean arrives rarely on rays of the
-# defensive share (weight up to 1/0.2 of uniform's) along paths the learned density neglects.
-# Measured (before the learned density was made robust, with defensive 0.2) σ² x passes per
-# pass of 2^16 rays (cd²/m⁴): house uniform 6.1e5,
-# adaptive 3.4e5; snow uniform 7.8e5, adaptive 4.1e5; means ~530 and ~655 cd/m². 3% on the
-# region would take ~2400 + 1300 passes per scene, ~2 min of 2 cores per scene, hence 4%.
-# `portal+adaptive` traces ~0.4 M rays/s here; with every exterior surface black (all light
-# then crosses a pane on its first segment) it reaches σ ≤ 1.1% at every sensor and 0.7% on
-# the region in 200 passes, so 300 passes are ample for a strategy without a heavy tail.
+# The region (the bedroom's north wall, out of the sun) is the expensive part, for `uniform`
+# above all: its disk covers the 300 m ground, and the region's light arrives on its rare rays
+# through the camera room's windows or off the ground near them. Measured with these seeds
+# (session 32, passes of 2^16 rays, 2 threads), region σ / sensors' largest σ: house `uniform`
+# 9.9% / 2.1% after 3000 passes, 5.1% / 1.1% after 12 000, 3.95% / 0.95% after 20 000 (133 s),
+# 3.79% after 22 000; `adaptive` 1.0% / 1.3% after 600 (17 s); tagged `portal+adaptive` 1.0% /
+# 1.0% after 150 (11 s); snow `uniform` 3.5% / 0.9% after 6000 (78 s), `adaptive` 1.1% / 1.8%
+# after 300 (12 s). The learned strategies' σ is far below the bound, so their budgets are
+# for the rebuilds and the learned state; `uniform`'s set the test's time (~4 min).
 REGION_MAX_REL_SIGMA = 0.04
 SENSOR_MAX_REL_SIGMA = 0.03
 PASSES = {
-    ("house", "uniform"): 1800,
-    ("house", "adaptive"): 1000,
-    ("house_snow", "uniform"): 1500,
-    ("house_snow", "adaptive"): 800,
-    ("house_tagged", "portal+adaptive"): 300,
+    ("house", "uniform"): 22000,
+    ("house", "adaptive"): 600,
+    ("house_snow", "uniform"): 6000,
+    ("house_snow", "adaptive"): 300,
+    ("house_tagged", "portal+adaptive"): 150,
 }
 SEEDS = {"uniform": 1001, "adaptive": 2002, "portal+adaptive": 3003}
 MIN_REBUILDS = 10  # the density is rebuilt after every pass
-# The snow's was 5x too until the roulette against the emitted flux: that carries `uniform`'s
-# rays over the snow (rho 0.85) some 15 bounces in full, so more of them reach a receiver late
-# (0.46% -> 0.66% of rays), and the learned ratio went 6.1x -> 4.8x. Then 2.9x, when the
-# first bounces outside were aimed at the glass (Session(aim_at_glass=True)): on the snow most
-# of the light is reflected into the windows, and so aimed `uniform`'s rays reach a receiver
-# as often as 9.4% (adaptive's 27.5%). The bound guards that the learned density is in use
-# (`uniform` against itself would read 1x); better transport for both moves it.
-LEARNED_USEFUL_RATIO = {"house": 5, "house_snow": 2.5, "house_tagged": 5}
+# The bound guards that the learned density is in use (`uniform` against itself would read 1x);
+# better transport for both moves it. On the 300 m ground most of `uniform`'s rays land on the
+# ground, and its first bounce there aims at the glass (Session(aim_at_glass=True)), so 3.6% of
+# them reach a receiver on the house (10.9% on the snow). Measured (session 32, the budgets
+# above, last 10 passes): `adaptive` 14.3% on the house (4.0x), 26.6% on the snow (2.4x),
+# tagged `portal+adaptive` 18.7% (5.2x). On the 36 m ground (until session 31) the bounds were
+# 5, 2.5 and 5 (`uniform` 0.46%-9.4%).
+LEARNED_USEFUL_RATIO = {"house": 3, "house_snow": 2, "house_tagged": 4}
 
 
 class Render:
