@@ -47,14 +47,14 @@ every window.
 
 Camera (160 x 120): in the upper SW bedroom at (4.6, 0.6, 4.7), 1.7 m above its floor, looking
 north-west: the west wall with its window on the left (sky above the horizon, the ground below
-it), the corner, the west window's sun patch on the floor, and the north wall on the right with the open doorway into the study (its west
-wall, a sliver of its window and its sun patch). `scene.region` = (128, 28, 152, 52) is the
-bedroom's north wall right of the doorway, x 3.0..3.8, z 4.4..5.2 (1.4..2.2 m above the floor):
-out of the sun (`region_surfaces` checks both), lit by the sun patches, the skylight through
-the windows and the light reflected in the room. Sensors (normal +z, 0.8 m above the floor): a
-3 x 3 grid in the camera's bedroom (`CAMERA_ROOM_SENSORS`; the one at (4.0, 1.0) is in the
-south window's beam), then one in the middle of every other room of both storeys
-(`OTHER_SENSORS`), 16 in all (`SENSORS`).
+it), the corner, the west window's sun patch on the floor, and the north wall on the right with
+the open doorway into the study (its west wall, a sliver of its window and its sun patch).
+`scene.region` = (128, 28, 152, 52) is the bedroom's north wall right of the doorway, x
+3.0..3.8, z 4.4..5.2 (1.4..2.2 m above the floor): out of the sun (`region_surfaces` checks
+both), lit by the sun patches, the skylight through the windows and the light reflected in the
+room. Sensors (normal +z, 0.8 m above the floor): a 3 x 3 grid in the camera's bedroom
+(`CAMERA_ROOM_SENSORS`; the one at (4.0, 1.0) is in the south window's beam), then one in the
+middle of every other room of both storeys (`OTHER_SENSORS`), 16 in all (`SENSORS`).
 
 Three files are written, the same geometry each time:
 
