@@ -1,5 +1,7 @@
 #include "emission/adaptive_emission.h"
 
+#include <algorithm>
+
 #include "math/frame.h"
 
 namespace fenestra {
@@ -11,14 +13,36 @@ std::vector<double> region_weights(const DirectionRegions& regions) {
     return w;
 }
 
+// The openings' box grown by `margin`, within the scene's box (so its silhouette lies within
+// the disk, as the scene box's does); none without openings.
+std::optional<BoxSilhouette> openings_box(const Portals* openings, const Scene& scene,
+                                          double margin, double slack) {
+    if (!openings || openings->empty()) return std::nullopt;
+    Vec3 lo = scene.hi(), hi = scene.lo();
+    for (const PortalTriangle& t : openings->triangles())
+        for (Vec3 p : {t.a, t.b, t.c}) {
+            lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+            hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+        }
+    const Vec3 m{margin, margin, margin}, slo = scene.lo(), shi = scene.hi();
+    lo = lo - m;
+    hi = hi + m;
+    lo = {std::max(lo.x, slo.x), std::max(lo.y, slo.y), std::max(lo.z, slo.z)};
+    hi = {std::min(hi.x, shi.x), std::min(hi.y, shi.y), std::min(hi.z, shi.z)};
+    return BoxSilhouette(lo, hi, slack);
+}
+
 }  // namespace
 
 AdaptiveEmission::AdaptiveEmission(const LightSources& sources, double defensive,
-                                   LearnedDensity::Settings settings)
+                                   LearnedDensity::Settings settings, const Portals* openings)
     : sources_(sources),
       base_(sources),
       // Grown by 1e-4 R: its corners stay inside the disk (radius 1.001 R around the centre).
       silhouette_(sources.scene().lo(), sources.scene().hi(), 1e-4 * sources.scene().radius()),
+      openings_box_(openings_box(openings, sources.scene(), kOpeningsMargin,
+                                 1e-4 * sources.scene().radius())),
+      openings_share_(openings_box_ ? kOpeningsShare : 0.0),
       defensive_(defensive),
       regions_(sources, kThetaRegions, kPhiRegions),
       learned_(region_weights(regions_), settings) {}
@@ -31,12 +55,16 @@ std::pair<double, double> AdaptiveEmission::square_point(const EmittedRay& ray) 
 }
 
 double AdaptiveEmission::defensive_density(const EmittedRay& ray) const {
-    const Vec3 v = -ray.direction;
-    return silhouette_.meets(ray.origin, v) ? defensive_density(v, base_.density(ray)) : 0.0;
+    return defensive_density(ray.origin, -ray.direction, base_.density(ray));
 }
 
-double AdaptiveEmission::defensive_density(Vec3 v, double uniform_density) const {
-    return uniform_density * sources_.disk_area() / silhouette_.area(v);
+double AdaptiveEmission::defensive_density(Vec3 point, Vec3 v, double uniform_density) const {
+    const double per_area = uniform_density * sources_.disk_area();
+    double p =
+        silhouette_.meets(point, v) ? (1 - openings_share_) * per_area / silhouette_.area(v) : 0.0;
+    if (openings_box_ && openings_box_->meets(point, v))
+        p += openings_share_ * per_area / openings_box_->area(v);
+    return p;
 }
 
 double AdaptiveEmission::mixture(double base, int region, uint32_t leaf, double direction) const {
@@ -88,9 +116,8 @@ AdaptiveEmission::Drawn AdaptiveEmission::draw(Rng& rng) const {
         ray.direction = -dir.v;
         ray.cell = d.leaf;
         region = d.bin;
-        base = silhouette_.meets(ray.origin, dir.v)
-                   ? defensive_density(dir.v, base_.daylight_density(ray.source, dir.sky_cell))
-                   : 0.0;
+        base =
+            defensive_density(ray.origin, dir.v, base_.daylight_density(ray.source, dir.sky_cell));
         direction = regions_.density_in(region, dir.luminance);
     } else {
         ray = base_.sample_source(u >= p_sky + p_sun ? Source::Surface
@@ -101,17 +128,18 @@ AdaptiveEmission::Drawn AdaptiveEmission::draw(Rng& rng) const {
             ray.cell = LearnedDensity::kNoLeaf;
             return {ray, base_.density(ray)};
         }
-        // `uniform`'s direction, its origin moved onto the silhouette, in the disk's plane.
+        // `uniform`'s direction, its origin moved onto a silhouette, in the disk's plane.
         const Vec3 v = -ray.direction;
+        const bool near_openings = openings_box_ && rng.uniform() < openings_share_;
         const double u0 = rng.uniform(), u1 = rng.uniform(), u2 = rng.uniform();
-        const Vec3 p = silhouette_.sample(v, u0, u1, u2);
+        const Vec3 p = (near_openings ? *openings_box_ : silhouette_).sample(v, u0, u1, u2);
         ray.origin = p + v * (2 * sources_.disk_radius() - dot(p - sources_.scene().center(), v));
         const int sky_cell = static_cast<int>(ray.cell);
         region = ray.source == Source::Sun ? regions_.sun_region()
                                            : regions_.region_of_sky_cell(sky_cell);
         const auto [x, y] = square_point(ray);
         ray.cell = learned_.leaf(region, x, y);
-        base = defensive_density(v, base_.daylight_density(ray.source, sky_cell));
+        base = defensive_density(ray.origin, v, base_.daylight_density(ray.source, sky_cell));
         direction = regions_.density_in(region, ray.radiance.luminance());
     }
     return {ray, mixture(base, region, ray.cell, direction)};

@@ -54,7 +54,8 @@ std::unique_ptr<EmissionStrategy> make_emission(const std::string& name,
             sources, defensive.value_or(PortalEmission::kDefaultDefensive), std::move(openings));
     if (name == "adaptive")
         return std::make_unique<AdaptiveEmission>(
-            sources, defensive.value_or(AdaptiveEmission::kDefaultDefensive));
+            sources, defensive.value_or(AdaptiveEmission::kDefaultDefensive),
+            LearnedDensity::Settings{}, openings.get());
     if (name == "portal+adaptive")
         return std::make_unique<PortalAdaptiveEmission>(
             sources, defensive.value_or(PortalAdaptiveEmission::kDefaultDefensive),

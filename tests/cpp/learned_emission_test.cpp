@@ -180,6 +180,15 @@ TEST_F(LearnedEmission, AdaptiveWeightsAreExact) {
     expect_consistent(em, *sources_, 11);
 }
 
+// Half of the defensive rays over the box of the glass (the room's window), as a session with
+// aim_at_glass makes it: the weights stay exact and the flux through the window unbiased.
+TEST_F(LearnedEmission, AdaptiveWeightsAreExactWithDefensiveRaysNearTheOpenings) {
+    const Portals panes(*scene_, PortalSource::GlassPanes);
+    ASSERT_FALSE(panes.empty());
+    AdaptiveEmission em(*sources_, AdaptiveEmission::kDefaultDefensive, {}, &panes);
+    expect_consistent(em, *sources_, 14);
+}
+
 TEST_F(LearnedEmission, PortalAdaptiveWeightsAreExact) {
     PortalAdaptiveEmission em(*sources_, PortalAdaptiveEmission::kDefaultDefensive, tags());
     expect_consistent(em, *sources_, 12);

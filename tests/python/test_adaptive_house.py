@@ -37,8 +37,8 @@ RAYS_PER_PASS = 1 << 16
 # through the camera room's windows or off the ground near them. Measured with these seeds
 # (session 32, passes of 2^16 rays, 2 threads), region σ / sensors' largest σ: house `uniform`
 # 9.9% / 2.1% after 3000 passes, 5.1% / 1.1% after 12 000, 3.95% / 0.95% after 20 000 (133 s),
-# 3.79% after 22 000; `adaptive` 1.0% / 1.3% after 600 (17 s); tagged `portal+adaptive` 1.0% /
-# 1.0% after 150 (11 s); snow `uniform` 3.5% / 0.9% after 6000 (78 s), `adaptive` 1.1% / 1.8%
+# 3.79% after 22 000; `adaptive` 0.6% / 0.7% after 600 (17 s); tagged `portal+adaptive` 1.0% /
+# 1.0% after 150 (11 s); snow `uniform` 3.5% / 0.9% after 6000 (78 s), `adaptive` 0.8% / 0.9%
 # after 300 (12 s). The learned strategies' σ is far below the bound, so their budgets are
 # for the rebuilds and the learned state; `uniform`'s set the test's time (~4 min).
 REGION_MAX_REL_SIGMA = 0.04
@@ -56,7 +56,7 @@ MIN_REBUILDS = 10  # the density is rebuilt after every pass
 # better transport for both moves it. On the 300 m ground most of `uniform`'s rays land on the
 # ground, and its first bounce there aims at the glass (Session(aim_at_glass=True)), so 3.6% of
 # them reach a receiver on the house (10.9% on the snow). Measured (session 32, the budgets
-# above, last 10 passes): `adaptive` 14.3% on the house (4.0x), 26.6% on the snow (2.4x),
+# above, last 10 passes): `adaptive` 20.3% on the house (5.7x), 25.2% on the snow (2.3x),
 # tagged `portal+adaptive` 18.7% (5.2x). On the 36 m ground (until session 31) the bounds were
 # 5, 2.5 and 5 (`uniform` 0.46%-9.4%).
 LEARNED_USEFUL_RATIO = {"house": 3, "house_snow": 2, "house_tagged": 4}
