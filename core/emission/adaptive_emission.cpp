@@ -1,7 +1,5 @@
 #include "emission/adaptive_emission.h"
 
-#include <algorithm>
-
 #include "math/frame.h"
 
 namespace fenestra {
@@ -21,15 +19,11 @@ std::optional<BoxSilhouette> openings_box(const Portals* openings, const Scene& 
     Vec3 lo = scene.hi(), hi = scene.lo();
     for (const PortalTriangle& t : openings->triangles())
         for (Vec3 p : {t.a, t.b, t.c}) {
-            lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
-            hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+            lo = min(lo, p);
+            hi = max(hi, p);
         }
-    const Vec3 m{margin, margin, margin}, slo = scene.lo(), shi = scene.hi();
-    lo = lo - m;
-    hi = hi + m;
-    lo = {std::max(lo.x, slo.x), std::max(lo.y, slo.y), std::max(lo.z, slo.z)};
-    hi = {std::min(hi.x, shi.x), std::min(hi.y, shi.y), std::min(hi.z, shi.z)};
-    return BoxSilhouette(lo, hi, slack);
+    const Vec3 m{margin, margin, margin};
+    return BoxSilhouette(max(lo - m, scene.lo()), min(hi + m, scene.hi()), slack);
 }
 
 }  // namespace

@@ -79,8 +79,8 @@ Scene::Scene(const SceneDesc& desc)
     Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
     for (std::size_t i = 0; i < desc.vertex_count(); ++i) {
         Vec3 p{vertices_[3 * i], vertices_[3 * i + 1], vertices_[3 * i + 2]};
-        lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
-        hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+        lo = min(lo, p);
+        hi = max(hi, p);
     }
     lo_ = lo;
     hi_ = hi;
