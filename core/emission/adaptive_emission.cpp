@@ -36,7 +36,6 @@ AdaptiveEmission::AdaptiveEmission(const LightSources& sources, double defensive
       silhouette_(sources.scene().lo(), sources.scene().hi(), 1e-4 * sources.scene().radius()),
       openings_box_(openings_box(openings, sources.scene(), kOpeningsMargin,
                                  1e-4 * sources.scene().radius())),
-      openings_share_(openings_box_ ? kOpeningsShare : 0.0),
       defensive_(defensive),
       regions_(sources, kThetaRegions, kPhiRegions),
       learned_(region_weights(regions_), settings) {}
@@ -54,10 +53,10 @@ double AdaptiveEmission::defensive_density(const EmittedRay& ray) const {
 
 double AdaptiveEmission::defensive_density(Vec3 point, Vec3 v, double uniform_density) const {
     const double per_area = uniform_density * sources_.disk_area();
-    double p =
-        silhouette_.meets(point, v) ? (1 - openings_share_) * per_area / silhouette_.area(v) : 0.0;
+    const double share = openings_share();
+    double p = silhouette_.meets(point, v) ? (1 - share) * per_area / silhouette_.area(v) : 0.0;
     if (openings_box_ && openings_box_->meets(point, v))
-        p += openings_share_ * per_area / openings_box_->area(v);
+        p += share * per_area / openings_box_->area(v);
     return p;
 }
 
@@ -124,7 +123,7 @@ AdaptiveEmission::Drawn AdaptiveEmission::draw(Rng& rng) const {
         }
         // `uniform`'s direction, its origin moved onto a silhouette, in the disk's plane.
         const Vec3 v = -ray.direction;
-        const bool near_openings = openings_box_ && rng.uniform() < openings_share_;
+        const bool near_openings = openings_box_ && rng.uniform() < kOpeningsShare;
         const double u0 = rng.uniform(), u1 = rng.uniform(), u2 = rng.uniform();
         const Vec3 p = (near_openings ? *openings_box_ : silhouette_).sample(v, u0, u1, u2);
         ray.origin = p + v * (2 * sources_.disk_radius() - dot(p - sources_.scene().center(), v));

@@ -79,12 +79,13 @@ class AdaptiveEmission : public EmissionStrategy {
     // The density (per projected area x solid angle) from the defensive density of the ray and
     // where the learned part would draw it: region (-1: nowhere), leaf, p(v | region).
     double mixture(double base, int region, uint32_t leaf, double direction) const;
+    // Of the defensive rays, the share over openings_box_.
+    double openings_share() const { return openings_box_ ? kOpeningsShare : 0.0; }
 
     const LightSources& sources_;
     UniformEmission base_;
     BoxSilhouette silhouette_;
     std::optional<BoxSilhouette> openings_box_;
-    double openings_share_ = 0;  // of the defensive rays, over openings_box_
     double defensive_;
     DirectionRegions regions_;
     LearnedDensity learned_;
