@@ -8,6 +8,8 @@ tools/build.sh
 (cd build && ctest --output-on-failure -j2)
 # Two test files at a time (pytest-xdist): each session keeps all cores, and one file's
 # single-threaded work (scene set-up, density rebuilds, checks) overlaps the other's passes.
-# Results do not change: they depend on the seed and the thread count only.
-PYTHONPATH=python_addon /usr/bin/python3 -m pytest -q -n 2 --dist loadfile tests/python
+# Results do not change: they depend on the seed and the thread count only. The slowest
+# tests are listed at the end, to keep CI's time in view.
+PYTHONPATH=python_addon /usr/bin/python3 -m pytest -q -n 2 --dist loadfile --durations=12 \
+    tests/python
 tests/blender/run_all.sh -q

@@ -6,29 +6,33 @@
 namespace fenestra {
 
 void Tally::clear() {
-    for (auto* v : {&pixel_rgb, &pixel_sq, &sensor_sum, &sensor_sq, &entries})
+    for (auto* v :
+         {&pixel_rgb, &pixel_w2y, &pixel_sq, &sensor_sum, &sensor_w2, &sensor_sq, &entries})
         std::fill(v->begin(), v->end(), 0.0);
     useful = traced = 0;
 }
 
-void Tally::add(const std::vector<PendingSamples::Pixel>& samples) {
+void Tally::add(const std::vector<PendingSamples::Pixel>& samples, double weight) {
+    const double weight_sq = weight * weight;
     for (const PendingSamples::Pixel& sample : samples) {
         const uint32_t p = sample.pixel;
-        pixel_rgb[3 * p] += sample.value.r;
-        pixel_rgb[3 * p + 1] += sample.value.g;
-        pixel_rgb[3 * p + 2] += sample.value.b;
-        pixel_sq[p] += sample.square;
+        pixel_rgb[3 * p] += weight * sample.value.r;
+        pixel_rgb[3 * p + 1] += weight * sample.value.g;
+        pixel_rgb[3 * p + 2] += weight * sample.value.b;
+        pixel_w2y[p] += weight_sq * sample.value.luminance();
+        pixel_sq[p] += weight_sq * sample.square;
         entries[p] += sample.entries;
     }
 }
 
-void Tally::drain(PendingSamples& samples) {
-    add(samples.pixels());
+void Tally::drain(PendingSamples& samples, double weight) {
+    add(samples.pixels(), weight);
     samples.clear_pixels();
     // Zeroed as they are added: one walk over the sensors, on the serial path between passes.
     for (std::size_t s = 0; s < sensor_sum.size(); ++s) {
-        sensor_sum[s] += samples.sensor_sum[s];
-        sensor_sq[s] += samples.sensor_sq[s];
+        sensor_sum[s] += weight * samples.sensor_sum[s];
+        sensor_w2[s] += weight * weight * samples.sensor_sum[s];
+        sensor_sq[s] += weight * weight * samples.sensor_sq[s];
         samples.sensor_sum[s] = samples.sensor_sq[s] = 0.0;
     }
     useful += samples.useful;
@@ -36,15 +40,20 @@ void Tally::drain(PendingSamples& samples) {
     samples.useful = samples.traced = 0;
 }
 
-Estimate estimate(double sum, double sum_sq, double n) {
-    if (n <= 0) return {};
-    return {sum / n, std::sqrt(variance_per_sample(sum, sum_sq, n) / n)};
+WeightedSums Tally::pixel_sums(std::size_t i) const {
+    return {pixel(i).luminance(), pixel_w2y[i], pixel_sq[i]};
 }
 
-double variance_per_sample(double sum, double sum_sq, double n) {
-    if (n <= 0) return 0.0;
-    const double mean = sum / n;
-    return std::max(0.0, sum_sq / n - mean * mean);
+Estimate estimate(WeightedSums sums, SampleCount count) {
+    if (count.weight <= 0) return {};
+    return {sums.sum / count.weight,
+            std::sqrt(variance_per_sample(sums, count) * count.weight_sq) / count.weight};
+}
+
+double variance_per_sample(WeightedSums sums, SampleCount count) {
+    if (count.weight <= 0 || count.weight_sq <= 0) return 0.0;
+    return variance_of_mean(sums, 1.0 / count.weight, count.weight_sq) * count.weight *
+           count.weight / count.weight_sq;
 }
 
 void RayScratch::add_sensor(int sensor, double lux) {

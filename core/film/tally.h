@@ -15,10 +15,41 @@
 
 namespace fenestra {
 
+// How many samples a sum holds: Σ w and Σ w² over their weights (n and n when all are 1).
+// The weighted mean is Σ w y / Σ w; its variance Σ w² σ² / (Σ w)².
+struct SampleCount {
+    double weight = 0, weight_sq = 0;
+    void add(double n, double w) {
+        weight += n * w;
+        weight_sq += n * w * w;
+    }
+};
+// A weighted sum of samples y: Σ w y, Σ w² y and Σ w² y² (with all w = 1: the sum twice, then
+// the sum of squares). Σ w² (y - mean)², the estimate of Σ w² σ², expands to these.
+struct WeightedSums {
+    double sum = 0, sum_w2 = 0, sum_sq = 0;
+};
+// Mean and standard error of the mean.
+struct Estimate {
+    double mean = 0, error = 0;
+};
+Estimate estimate(WeightedSums sums, SampleCount count);
+// The variance of one sample of weight 1: the error of the mean is
+// sqrt(this x weight_sq) / weight.
+double variance_per_sample(WeightedSums sums, SampleCount count);
+// The variance of the mean, from 1 / weight (0 for none) and weight_sq: no division, for a
+// loop over a whole film.
+inline double variance_of_mean(WeightedSums s, double inv_weight, double weight_sq) {
+    const double mean = s.sum * inv_weight;
+    return std::max(0.0, s.sum_sq - mean * (2 * s.sum_w2 - mean * weight_sq)) * inv_weight *
+           inv_weight;
+}
+
 // The film's sums: forward rays, and direct light.
 struct Tally {
-    std::vector<double> pixel_rgb, pixel_sq;  // 3 per pixel; Y² per pixel
-    std::vector<double> sensor_sum, sensor_sq;
+    // Weighted (drain's weight w): w RGB, 3 per pixel; w² Y and w² Y², per pixel.
+    std::vector<double> pixel_rgb, pixel_w2y, pixel_sq;
+    std::vector<double> sensor_sum, sensor_w2, sensor_sq;  // w E, w² E, w² E²
     // Per pixel, the forward rays whose first diffuse vertex it sees (a count, exact in a
     // double): where emitted rays enter the visible scene, i.e. what a strategy has learned.
     std::vector<double> entries;
@@ -28,33 +59,26 @@ struct Tally {
     Tally() = default;
     Tally(std::size_t pixels, std::size_t sensors)
         : pixel_rgb(3 * pixels),
+          pixel_w2y(pixels),
           pixel_sq(pixels),
           sensor_sum(sensors),
+          sensor_w2(sensors),
           sensor_sq(sensors),
           entries(pixels) {}
     void clear();
-    // Adds the samples in their order.
-    void add(const std::vector<PendingSamples::Pixel>& samples);
-    // Adds a chunk's samples (pixels, sensors, counts) and empties it.
-    void drain(PendingSamples& samples);
+    // Adds the samples in their order, each times `weight` (its square times weight²).
+    void add(const std::vector<PendingSamples::Pixel>& samples, double weight = 1);
+    // Adds a chunk's samples (pixels, sensors, counts), weighted so, and empties it.
+    void drain(PendingSamples& samples, double weight = 1);
     Rgb pixel(std::size_t i) const {
         return {pixel_rgb[3 * i], pixel_rgb[3 * i + 1], pixel_rgb[3 * i + 2]};
     }
+    // A pixel's luminance, a sensor's illuminance.
+    WeightedSums pixel_sums(std::size_t i) const;
+    WeightedSums sensor_sums(std::size_t s) const {
+        return {sensor_sum[s], sensor_w2[s], sensor_sq[s]};
+    }
 };
-
-// Mean and standard error of the mean from n samples' sum and sum of squares.
-struct Estimate {
-    double mean = 0, error = 0;
-};
-Estimate estimate(double sum, double sum_sq, double n);
-// The variance of one of those n samples (the error of the mean is sqrt(this / n)).
-double variance_per_sample(double sum, double sum_sq, double n);
-// The variance of the mean of n samples, from 1 / n (0 for none): no division, for a loop
-// over a whole film.
-inline double variance_of_mean(double sum, double sum_sq, double inv_n) {
-    const double mean = sum * inv_n;
-    return std::max(0.0, sum_sq * inv_n - mean * mean) * inv_n;
-}
 
 // What one forward ray adds. A ray may reach a pixel or sensor more than once; its samples
 // must be summed before squaring, so contributions wait here until the ray ends.

@@ -29,6 +29,11 @@ constexpr double kSplitAboveMedian = 4;
 // process on a 2-core machine), and the threads end a pass close together (8 read ~1% faster
 // than 4 on the daylit room's forward rays, 16 no faster than 8).
 constexpr int kChunksPerThread = 8;
+// A learning strategy's first passes draw from a density that has not found the light yet,
+// and their rays through it are heavy (inner room, `adaptive`: passes 1-9 held 14-60% of a
+// seed's Σ y² in the region): pass k weighs min(1, (k + 1) / kWarmUpPasses) in the film.
+// Fixed in advance, the weights keep the film unbiased.
+constexpr int kWarmUpPasses = 16;
 
 Receivers make_receivers(const Scene& scene, std::optional<Camera> camera,
                          std::optional<Sensors> sensors) {
@@ -145,6 +150,7 @@ void Session::reset_results() {
     chunk_useful_flux_.assign(chunks, {});
     direct_rows_.assign(height(), {});
     rays_ = weights_rays_ = 0;
+    forward_count_ = {};
     direct_samples_ = passes_ = 0;
     seconds_ = 0;
     useful_per_pass_.clear();
@@ -321,6 +327,7 @@ void Session::discard_pass() {
 bool Session::run_pass(const std::function<bool()>& stop) {
     const uint64_t n = sources_.total_flux() > 0 ? options_.rays_per_pass : 0;
     const uint64_t pass_seed = mix_seed(options_.seed, static_cast<uint64_t>(passes_));
+    const double weight = pass_weight();
     // Every ray, zero or not: learned means count the rays that missed. None before there
     // are weights: its zeros would only dilute them.
     const bool learns = strategy_->learns() && feedback_weights_.ready;
@@ -343,6 +350,7 @@ bool Session::run_pass(const std::function<bool()>& stop) {
     uint64_t useful = 0;
     for (const PendingSamples& p : chunk_samples_) useful += p.useful;
     rays_ += n;
+    forward_count_.add(static_cast<double>(n), weight);
     ++passes_;
     useful_per_pass_.push_back(n ? static_cast<double>(useful) / n : 0.0);
     // Each update below reads its own chunk buffers and writes its own state, in chunk order
@@ -351,7 +359,7 @@ bool Session::run_pass(const std::function<bool()>& stop) {
     arena_.execute([&] {
         tbb::task_group updates;
         updates.run([&] {
-            for (PendingSamples& p : chunk_samples_) forward_.drain(p);
+            for (PendingSamples& p : chunk_samples_) forward_.drain(p, weight);
             if (gather_direct) {
                 for (auto& row : direct_rows_) {
                     direct_.add(row);
@@ -405,23 +413,26 @@ void Session::make_feedback_weights() {
     // What the forward rays can change: the variance of one ray's sample.
     in.luminance_variance.resize(in.luminance.size());
     in.illuminance_variance.resize(in.illuminance.size());
-    const double rays = static_cast<double>(rays_);
     // On the threads the other updates leave free (run_pass calls this in the arena).
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, in.luminance.size(), 8192),
                       [&](const tbb::blocked_range<std::size_t>& range) {
                           for (std::size_t p = range.begin(); p != range.end(); ++p) {
                               in.luminance[p] = pixel_mean(p).luminance();
-                              in.luminance_variance[p] = variance_per_sample(
-                                  forward_.pixel(p).luminance(), forward_.pixel_sq[p], rays);
+                              in.luminance_variance[p] =
+                                  variance_per_sample(forward_.pixel_sums(p), forward_count_);
                           }
                       });
     for (std::size_t s = 0; s < in.illuminance.size(); ++s) {
         in.illuminance[s] = sensor_estimate(s).mean;
-        in.illuminance_variance[s] =
-            variance_per_sample(forward_.sensor_sum[s], forward_.sensor_sq[s], rays);
+        in.illuminance_variance[s] = variance_per_sample(forward_.sensor_sums(s), forward_count_);
     }
     feedback_weights_.set_relative(in.luminance, in.illuminance, in.luminance_variance,
                                    in.illuminance_variance);
+}
+
+double Session::pass_weight() const {
+    if (!strategy_->learns()) return 1.0;
+    return std::min(1.0, (passes_ + 1.0) / kWarmUpPasses);
 }
 
 bool Session::weights_due() const {
@@ -465,7 +476,7 @@ void Session::read_film(FrameImage* f, std::vector<float>* err) const {
     // One root per pixel and no division for the error: viewers and the command line ask for
     // it after every pass, and with three roots and six divisions it cost a fifth of a pass's
     // time on the daylit room.
-    const double inv_forward = rays_ ? 1.0 / static_cast<double>(rays_) : 0.0,
+    const double inv_forward = forward_count_.weight > 0 ? 1.0 / forward_count_.weight : 0.0,
                  inv_direct = direct_samples_ ? 1.0 / direct_samples_ : 0.0;
     for (std::size_t p = 0; p < pixels; ++p) {
         if (f) {
@@ -477,20 +488,21 @@ void Session::read_film(FrameImage* f, std::vector<float>* err) const {
         }
         if (err)
             (*err)[p] = static_cast<float>(std::sqrt(
-                variance_of_mean(forward_.pixel(p).luminance(), forward_.pixel_sq[p], inv_forward) +
-                variance_of_mean(direct_.pixel(p).luminance(), direct_.pixel_sq[p], inv_direct)));
+                variance_of_mean(forward_.pixel_sums(p), inv_forward, forward_count_.weight_sq) +
+                variance_of_mean(direct_.pixel_sums(p), inv_direct, direct_samples_)));
     }
 }
 
 Rgb Session::pixel_mean(std::size_t p) const {
-    const double fwd = rays_ ? 1.0 / rays_ : 0.0,
+    const double fwd = forward_count_.weight > 0 ? 1.0 / forward_count_.weight : 0.0,
                  dir = direct_samples_ ? 1.0 / direct_samples_ : 0.0;
     return forward_.pixel(p) * fwd + direct_.pixel(p) * dir;
 }
 
 Estimate Session::sensor_estimate(std::size_t s) const {
-    const Estimate f = estimate(forward_.sensor_sum[s], forward_.sensor_sq[s], double(rays_)),
-                   d = estimate(direct_.sensor_sum[s], direct_.sensor_sq[s], direct_samples_);
+    const double direct = direct_samples_;
+    const Estimate f = estimate(forward_.sensor_sums(s), forward_count_),
+                   d = estimate(direct_.sensor_sums(s), {direct, direct});
     return {f.mean + d.mean, std::sqrt(f.error * f.error + d.error * d.error)};
 }
 

@@ -112,6 +112,7 @@ class Session {
     void reset_results();
     // Whether the feedback weights are to be made again from the estimates after this pass.
     bool weights_due() const;
+    double pass_weight() const;  // the next pass's samples' weight in the film
     // The feedback weights from the current estimates; the caller holds results_mutex_ and
     // runs in arena_.
     void make_feedback_weights();
@@ -173,6 +174,7 @@ class Session {
     mutable std::mutex results_mutex_;
     Tally forward_, direct_;  // forward rays; direct light (one sample per pass)
     uint64_t rays_ = 0;
+    SampleCount forward_count_;  // the film's forward rays, weighted by pass_weight()
     int direct_samples_ = 0;
     int passes_ = 0;
     double seconds_ = 0;  // of finished runs

@@ -6,6 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <utility>
+#include <vector>
 
 #include "film/feedback_weights.h"
 
@@ -61,6 +64,62 @@ TEST(Tally, DrainAddsEachRaysSamplesAndTheirSquaresThenEmptiesThem) {
     EXPECT_DOUBLE_EQ(film.pixel(0).g, 1.0);
     EXPECT_DOUBLE_EQ(film.pixel_sq[0], 0.5);
     EXPECT_EQ(film.useful, 3u);
+}
+
+// Passes drained with weights w give the weighted mean Σ w y / Σ w and, for its error, the
+// estimate Σ w² (y - mean)² / (Σ w)², at pixels and sensors; all weights 1 give the plain ones.
+TEST(Tally, WeightedPassesGiveTheWeightedMeanAndItsError) {
+    const FeedbackWeights weights(1, 1);
+    RayScratch scratch(1, false);
+    PendingSamples samples(1);
+    Tally film(1, 1);
+    SampleCount count;
+    const std::vector<std::pair<double, std::vector<double>>> passes = {{0.25, {1.0, 3.0}},
+                                                                        {1.0, {2.0, 4.0, 6.0}}};
+    for (const auto& [w, ys] : passes) {
+        for (double y : ys) {
+            scratch.add_pixel(0, Rgb(y));
+            scratch.add_sensor(0, y);
+            scratch.fold_into(samples, weights);
+        }
+        film.drain(samples, w);
+        count.add(static_cast<double>(ys.size()), w);
+    }
+    double wy = 0, w_sum = 0, w2_sum = 0;
+    for (const auto& [w, ys] : passes)
+        for (double y : ys) {
+            wy += w * y;
+            w_sum += w;
+            w2_sum += w * w;
+        }
+    const double mean = wy / w_sum;
+    double spread = 0;
+    for (const auto& [w, ys] : passes)
+        for (double y : ys) spread += w * w * (y - mean) * (y - mean);
+    EXPECT_DOUBLE_EQ(count.weight, w_sum);
+    EXPECT_DOUBLE_EQ(count.weight_sq, w2_sum);
+    for (const Estimate e :
+         {estimate(film.pixel_sums(0), count), estimate(film.sensor_sums(0), count)}) {
+        EXPECT_DOUBLE_EQ(e.mean, mean);
+        EXPECT_NEAR(e.error, std::sqrt(spread) / w_sum, 1e-12);
+    }
+    EXPECT_NEAR(variance_of_mean(film.pixel_sums(0), 1.0 / w_sum, w2_sum), spread / (w_sum * w_sum),
+                1e-12);
+    // Unweighted: the mean of the five and the usual standard error.
+    Tally plain(1, 1);
+    for (const auto& [w, ys] : passes)
+        for (double y : ys) {
+            scratch.add_sensor(0, y);
+            scratch.fold_into(samples, weights);
+        }
+    plain.drain(samples);
+    const Estimate e = estimate(plain.sensor_sums(0), {5.0, 5.0});
+    const double ys[] = {1.0, 3.0, 2.0, 4.0, 6.0};
+    double m = 0, var = 0;
+    for (double y : ys) m += y / 5;
+    for (double y : ys) var += (y - m) * (y - m) / 5;
+    EXPECT_DOUBLE_EQ(e.mean, m);
+    EXPECT_NEAR(e.error, std::sqrt(var / 5), 1e-12);
 }
 
 // A long list is merged pixel by pixel as it grows: the film gets the same sums, squares and
