@@ -52,8 +52,7 @@ Estimate estimate(WeightedSums sums, SampleCount count) {
 
 double variance_per_sample(WeightedSums sums, SampleCount count) {
     if (count.weight <= 0 || count.weight_sq <= 0) return 0.0;
-    return variance_of_mean(sums, 1.0 / count.weight, count.weight_sq) * count.weight *
-           count.weight / count.weight_sq;
+    return weighted_spread(sums, sums.sum / count.weight, count.weight_sq) / count.weight_sq;
 }
 
 void RayScratch::add_sensor(int sensor, double lux) {

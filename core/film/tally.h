@@ -37,12 +37,14 @@ Estimate estimate(WeightedSums sums, SampleCount count);
 // The variance of one sample of weight 1: the error of the mean is
 // sqrt(this x weight_sq) / weight.
 double variance_per_sample(WeightedSums sums, SampleCount count);
+// Σ w² (y - mean)², expanded over the sums.
+inline double weighted_spread(WeightedSums s, double mean, double weight_sq) {
+    return std::max(0.0, s.sum_sq - mean * (2 * s.sum_w2 - mean * weight_sq));
+}
 // The variance of the mean, from 1 / weight (0 for none) and weight_sq: no division, for a
 // loop over a whole film.
 inline double variance_of_mean(WeightedSums s, double inv_weight, double weight_sq) {
-    const double mean = s.sum * inv_weight;
-    return std::max(0.0, s.sum_sq - mean * (2 * s.sum_w2 - mean * weight_sq)) * inv_weight *
-           inv_weight;
+    return weighted_spread(s, s.sum * inv_weight, weight_sq) * inv_weight * inv_weight;
 }
 
 // The film's sums: forward rays, and direct light.
