@@ -1,6 +1,21 @@
-"""Shared fixtures: the in-tree package, and small scene builders."""
+"""The in-tree package on the path, and the order the test files run in."""
 import pathlib
 import sys
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "python_addon"))
+
+# The slowest files first (tools/test.sh: `pytest -n 2 --dist loadfile` hands files to the two
+# workers in collection order), so that the workers end together: alphabetically the slow
+# test_portal.py came late and ran on while the other worker sat idle. Seconds per file
+# under CI's load (session 34): 535, 447, 265, 251, 149, 134; the rest together ~130.
+SLOWEST_FIRST = ("test_adaptive_house.py", "test_portal.py", "test_adaptive_snow_house.py",
+                 "test_guiding.py", "test_aim_at_glass.py", "test_learned_roulette.py")
+
+
+def pytest_collection_modifyitems(items):
+    def rank(item):
+        name = item.path.name
+        return SLOWEST_FIRST.index(name) if name in SLOWEST_FIRST else len(SLOWEST_FIRST)
+
+    items.sort(key=rank)  # stable: each file's tests keep their order
