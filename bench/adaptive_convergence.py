@@ -97,10 +97,11 @@ def main() -> None:
         path = str(ROOT / file)
         ref = reference(Strategy(ref_emission, path, ref_emission), args.reference_seconds,
                         RESULTS, camera_only=True)
-        # Each learned strategy also with guided bounces (core/transport/bounce_guide.h).
+        # Each learned strategy also with guided bounces (core/transport/bounce_guide.h), and
+        # `uniform` too: the guided rows' baseline with the same bounces.
         rows = [Strategy(e, path, e) for e in strategies]
         rows += [Strategy(f"{e} + guiding", path, e, guiding=True) for e in strategies
-                 if "adaptive" in e]
+                 if e == "uniform" or "adaptive" in e]
         rows += [Strategy(f"{e}, cosine bounces outside", path, e, aim_at_glass=False)
                  for e in UNAIMED.get(name, [])]
         if name in UNTAGGED:
