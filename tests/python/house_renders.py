@@ -28,7 +28,8 @@ RAYS_PER_PASS = 1 << 16
 # 3.79% after 22 000; `adaptive` 0.6% / 0.7% after 600 (17 s); tagged `portal+adaptive` 1.0% /
 # 1.0% after 150 (11 s); snow `uniform` 3.5% / 0.9% after 6000 (78 s), `adaptive` 0.8% / 0.9%
 # after 300 (12 s). The learned strategies' σ is far below the bound, so their budgets are
-# for the rebuilds and the learned state; `uniform`'s set the test's time (~4 min).
+# for the rebuilds and the learned state; `uniform`'s set the test's time (~4 min alone, ~9
+# under CI's load beside the other worker).
 REGION_MAX_REL_SIGMA = 0.04
 SENSOR_MAX_REL_SIGMA = 0.03
 PASSES = {
