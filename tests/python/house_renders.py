@@ -4,7 +4,7 @@ pytest workers share them).
 
 Agreement is |a - b| <= 4 hypot(σa, σb), σ from luminance_error() / illuminance_error() (for the
 region mean sqrt(Σσ²)/n: pixels are independent tallies, which test_unbiased checks). Each σ is
-asserted small enough to make that meaningful: ≤ 3% at every sensor, ≤ 4% on the region mean
+asserted small enough to make that meaningful: ≤ 3% at every sensor, ≤ 6% on the region mean
 (REGION_MAX_REL_SIGMA). The two sides of a comparison use different seeds, so their direct
 light (gathered from the receivers, the same for every strategy) is independent too. Pass
 counts, not seconds, so the numbers depend only on the seeds and the thread count.
@@ -27,13 +27,15 @@ RAYS_PER_PASS = 1 << 16
 # 9.9% / 2.1% after 3000 passes, 5.1% / 1.1% after 12 000, 3.95% / 0.95% after 20 000 (133 s),
 # 3.79% after 22 000; `adaptive` 0.6% / 0.7% after 600 (17 s); tagged `portal+adaptive` 1.0% /
 # 1.0% after 150 (11 s); snow `uniform` 3.5% / 0.9% after 6000 (78 s), `adaptive` 0.8% / 0.9%
-# after 300 (12 s). The learned strategies' σ is far below the bound, so their budgets are
-# for the rebuilds and the learned state; `uniform`'s set the test's time (~4 min alone, ~9
-# under CI's load beside the other worker).
-REGION_MAX_REL_SIGMA = 0.04
+# after 300 (12 s). The learned strategies' σ is far below the bounds, so their budgets are
+# for the rebuilds and the learned state; `uniform`'s set the test's time. The house's ran
+# 22 000 passes against a 4% bound until session 35 (~4 min alone, ~9 under CI's load beside
+# the other worker, a quarter of CI's time); at 12 000 the region's 4σ band is ±21% instead of
+# ±16%, and the sensors (σ ~1.1%, bands ±5%) carry the sharper check.
+REGION_MAX_REL_SIGMA = 0.06
 SENSOR_MAX_REL_SIGMA = 0.03
 PASSES = {
-    ("house", "uniform"): 22000,
+    ("house", "uniform"): 12000,
     ("house", "adaptive"): 600,
     ("house_snow", "uniform"): 6000,
     ("house_snow", "adaptive"): 300,

@@ -35,7 +35,7 @@ What CI time cannot resolve (measured, 2 cores):
   the region to ~20%. On the committed scene, uniform is compared at the outer sensors only.
 - portal in the inner room: 12.6 M rays leave the region mean at 12-13% and the inner sensors
   at 5-8%, and that is what the inner-room comparisons below can say (the right marking's
-  own run, 37.7 M rays: the region ~5%, the inner sensors 2-6%).
+  own run, 12.6 M rays: the region 1.3-1.8%, the inner sensors 0.7-1.7%, session 35).
 - adaptive in the inner room has much heavier tails (measured on the geometry before the
   doorway moved north): per-pass kurtosis up to ~800 at the inner sensors over 67 M rays. Most
   runs read 10-25% low with a 2-5% error estimate and a few carry a rare ray of large weight
@@ -155,8 +155,8 @@ class Run:
 
 
 # The runs, each rendered once per module and shared by the tests (seed, passes). Passes are
-# sized for the whole file to take about 3 minutes on 2 shared cores (4 with the slowest runs;
-# the right marking's 576 passes add ~35 s, portal+adaptive's 192 ~22 s).
+# sized to what the tests ask of each, with margin: the whole file took 345 s beside the other
+# pytest worker in session 35 (447 s before its two slowest runs were cut to size).
 RUNS = {
     "tw_black uniform": ("tw_black", "uniform", None, 256, 11),
     "tw_black portal0": ("tw_black", "portal", 0.0, 64, 12),
@@ -172,11 +172,13 @@ RUNS = {
     "irwb portal0": ("irwb", "portal", 0.0, 64, 26),
     "irwb portal01": ("irwb", "portal", 0.1, 64, 27),
     # The right marking's answer for the wrong-marking tests, which ask it < 8% at the inner
-    # sensors: at 192 passes its heavy tail broke that at 2 of 6 seeds (15%, 13%); at 576 the
-    # six read 2.1-6.0%.
-    "ir portal01": ("ir", "portal", 0.1, 576, 31),
+    # sensors: 192 passes read 0.7-1.7% at seeds 31, 131, 231 and 331 (session 35; in session
+    # 12, with the transport of then, 192 passes broke 8% at 2 of 6 seeds and 576 read 2.1-6%).
+    "ir portal01": ("ir", "portal", 0.1, 192, 31),
     "ir uniform": ("ir", "uniform", None, 128, 33),
-    "ir_gap portal0": ("ir_gap", "portal", 0.0, 64, 41),
+    # Every ray enters the inner room and bounces there: 0.7 s a pass. The wrong-marking test
+    # asks < 3% at the inner sensors; 16 passes read 0.7-1.4% (seeds 41, 141; session 35).
+    "ir_gap portal0": ("ir_gap", "portal", 0.0, 16, 41),
     "ir_gap portal01": ("ir_gap", "portal", 0.1, 64, 42),
     "irw portal01": ("irw", "portal", 0.1, 192, 51),
     "irw_gap portal0": ("irw_gap", "portal", 0.0, 32, 52),
