@@ -28,17 +28,19 @@ class PortalAdaptiveEmission : public EmissionStrategy {
   public:
     static constexpr double kDefaultDefensive = 0.2;  // share of the rest emitted by `portal`
     // The share of rays emitted by `adaptive` is chosen from the rays (MixtureShare), between
-    // a tenth and nine tenths, because the best share differs by scene. On the tagged house half
-    // or more of the region's error was light reflected in through a window after one bounce
-    // outside, which only `adaptive` emits (20 s, 4 seeds: RMS 245 with a quarter, 126 with
-    // half, 106 with three quarters); it moves to 0.8-0.9 there after the first pass (which,
-    // like every start, is at the least). On the inner room it chooses a tenth (20 s, 12
-    // seeds: RMS 0.48 against 0.57 with half the least). The estimate cannot weigh rare heavy
-    // rays it has not met, such as light through unmarked openings: the least share, a tenth,
-    // keeps `adaptive` drawing some of those. (Half was the least until session 24: a tenth
-    // once kept itself small while each part learned from its own rays only, and four seeds
-    // could not tell it from half after that was mended.)
-    static constexpr double kLeastAdaptiveShare = 0.1, kMostAdaptiveShare = 0.9;
+    // three tenths and nine tenths, because the best share differs by scene. On the tagged
+    // house half or more of the region's error was light reflected in through a window after
+    // one bounce outside, which only `adaptive` emits (20 s, 4 seeds: RMS 245 with a quarter,
+    // 126 with half, 106 with three quarters); it moves to 0.8-0.9 there after the first pass
+    // (which, like every start, is at the least). The estimate cannot weigh rare heavy rays it
+    // has not met, and the least share bounds their weight: on the inner room the heavy seeds'
+    // worst rays were sunlight reflected by the ground into the window, drawn while the share
+    // sat at a tenth, with some 800 times a typical ray's weight (one carried 95% of a seed's
+    // Σ y² in the region). With three tenths the least: RMS 0.489 against 0.626 (20 s, 12
+    // seeds; worst seed 0.71 against 1.12); starting at half instead, with a tenth the least,
+    // one seed of 12 read 14.6 (295 passes; session 35). Half was the least until session 24,
+    // a tenth until 35.
+    static constexpr double kLeastAdaptiveShare = 0.3, kMostAdaptiveShare = 0.9;
     // What drawing and weighing one ray costs, in rays traced (the cost MixtureShare weighs):
     // a ray took 1.0 µs plus 0.086 µs per ray it traced on the inner room, 1.4 µs plus 0.17 µs
     // on the tagged house (one thread, shares of a tenth and nine tenths).
