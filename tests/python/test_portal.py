@@ -33,9 +33,9 @@ What CI time cannot resolve (measured, 2 cores):
   The black-exterior runs leave the ground out (a black ground reflects nothing), so the disk
   covers only the building: 100 M uniform rays, about 20 s, bring the inner sensors to ~10% and
   the region to ~20%. On the committed scene, uniform is compared at the outer sensors only.
-- portal in the inner room: 12.6 M rays leave the region mean at 12-13% and the inner sensors
-  at 5-8%, and that is what the inner-room comparisons below can say (the right marking's
-  own run, 12.6 M rays: the region 1.3-1.8%, the inner sensors 0.7-1.7%, session 35).
+- portal in the inner room: 12.6 M rays (192 passes) leave the region mean at ~3% and the
+  inner sensors at 1-2% on the black exterior, and the right marking's run on the committed
+  scene at 1.3-1.8% and 0.7-1.7% (session 35; in session 12 they read 12-13% and 5-8%).
 - adaptive in the inner room has much heavier tails (measured on the geometry before the
   doorway moved north): per-pass kurtosis up to ~800 at the inner sensors over 67 M rays. Most
   runs read 10-25% low with a 2-5% error estimate and a few carry a rare ray of large weight
