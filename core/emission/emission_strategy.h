@@ -37,7 +37,7 @@ class EmissionStrategy {
     // times solid angle); 0 where the strategy cannot produce it.
     virtual double density(const EmittedRay& ray) const = 0;
     // What one ray did, called between passes, ray by ray in a fixed order (so that learned
-    // sums do not depend on scheduling), with the ray's `cell`, `second_cell` and
+    // sums do not depend on scheduling), with the ray's `cell`, `second_cells` and
     // `first_part_probability`: what a strategy marks a ray with for its feedback.
     virtual void feedback(const EmittedRay& /*ray*/, const RayOutcome& /*outcome*/) {}
     // Whether feedback is used at all, so the session can skip weighing it.

@@ -1,4 +1,5 @@
 #pragma once
+#include <array>
 #include <cstdint>
 
 #include "math/vec3.h"
@@ -26,9 +27,10 @@ struct EmittedRay {
     // A two-part mixture a p_1 + (1 - a) p_2: a p_1 / m, the probability that part 1 drew a ray
     // on this line, for choosing a from the feedback (MixtureShare).
     float first_part_probability = 0;
-    // A two-part mixture's `cell` for its second part. Both cells name none until a strategy
-    // sets them, so a path that forgets to cannot teach a real one.
-    uint32_t second_cell = kNoCell;
+    // A two-part mixture's cells for its second part: up to two, since a line through an
+    // opening's hull crosses two of its faces and each face's cells learn from it. All cells
+    // name none until a strategy sets them, so a path that forgets to cannot teach a real one.
+    std::array<uint32_t, 2> second_cells{kNoCell, kNoCell};
     double flux_luminance() const { return flux.luminance(); }
 };
 

@@ -71,7 +71,7 @@ PortalAdaptiveEmission::PortalAdaptiveEmission(const LightSources& sources, doub
 
 double PortalAdaptiveEmission::learned_density(const EmittedRay& ray,
                                                const std::vector<PortalCrossing>& crossings,
-                                               uint32_t first_leaf) const {
+                                               const Leaves& leaves) const {
     if (crossings.empty() || !learned_->learned()) return 0.0;
     const Vec3 v = -ray.direction;
     const int r = regions_.region_of(ray.source, v);
@@ -86,8 +86,9 @@ double PortalAdaptiveEmission::learned_density(const EmittedRay& ray,
         const double cos_t = std::abs(dot(v, tri.normal));
         if (cos_t <= 0) continue;
         const int b = bin(r, c.triangle);
+        const std::size_t k = &c - crossings.data();
         const uint32_t leaf =
-            &c == &crossings.front() ? first_leaf : learned_->leaf(b, 2 * c.u1 - 1, 2 * c.u2 - 1);
+            k < leaves.size() ? leaves[k] : learned_->leaf(b, 2 * c.u1 - 1, 2 * c.u2 - 1);
         const double learned = learned_->density(b, leaf);
         if (learned == 0) continue;
         const double direction = r == regions_.sun_region()
@@ -101,23 +102,23 @@ double PortalAdaptiveEmission::learned_density(const EmittedRay& ray,
 
 double PortalAdaptiveEmission::through_portals_density(const EmittedRay& ray,
                                                        const std::vector<PortalCrossing>& crossings,
-                                                       uint32_t first_leaf) const {
+                                                       const Leaves& leaves) const {
     const double portal = portal_.density(ray, static_cast<int>(crossings.size()));
     if (!learned_->learned() || ray.source == Source::Surface) return portal;
-    return defensive_ * portal + (1 - defensive_) * learned_density(ray, crossings, first_leaf);
+    return defensive_ * portal + (1 - defensive_) * learned_density(ray, crossings, leaves);
 }
 
 double PortalAdaptiveEmission::mixture(const EmittedRay& ray, double adaptive_density,
                                        const std::vector<PortalCrossing>& crossings,
-                                       uint32_t first_leaf) const {
+                                       const Leaves& leaves) const {
     const double a = adaptive_share_.share();
-    return a * adaptive_density + (1 - a) * through_portals_density(ray, crossings, first_leaf);
+    return a * adaptive_density + (1 - a) * through_portals_density(ray, crossings, leaves);
 }
 
 void PortalAdaptiveEmission::weigh(EmittedRay& ray, double adaptive_density,
                                    const std::vector<PortalCrossing>& crossings) const {
-    ray.second_cell = through_portals_leaf(ray, crossings);
-    const double m = mixture(ray, adaptive_density, crossings, ray.second_cell);
+    ray.second_cells = through_portals_leaves(ray, crossings);
+    const double m = mixture(ray, adaptive_density, crossings, ray.second_cells);
     ray.flux = m > 0 ? ray.radiance / m : Rgb();
     ray.first_part_probability =
         m > 0 ? static_cast<float>(adaptive_share_.share() * adaptive_density / m) : 0.0f;
@@ -127,7 +128,7 @@ double PortalAdaptiveEmission::density(const EmittedRay& ray) const {
     if (portal_.portals()->empty()) return adaptive_->density(ray);
     std::vector<PortalCrossing> crossings;
     portal_.portals()->crossings(ray.origin, ray.direction, &crossings);
-    return mixture(ray, adaptive_->density(ray), crossings, through_portals_leaf(ray, crossings));
+    return mixture(ray, adaptive_->density(ray), crossings, through_portals_leaves(ray, crossings));
 }
 
 EmittedRay PortalAdaptiveEmission::propose_learned(Rng& rng) const {
@@ -170,14 +171,17 @@ EmittedRay PortalAdaptiveEmission::sample(Rng& rng) const {
     return ray;
 }
 
-uint32_t PortalAdaptiveEmission::through_portals_leaf(
+PortalAdaptiveEmission::Leaves PortalAdaptiveEmission::through_portals_leaves(
     const EmittedRay& ray, const std::vector<PortalCrossing>& crossings) const {
-    if (ray.source == Source::Surface || crossings.empty()) return LearnedDensity::kNoLeaf;
+    Leaves leaves{LearnedDensity::kNoLeaf, LearnedDensity::kNoLeaf};
+    if (ray.source == Source::Surface) return leaves;
     const int r = regions_.region_of(ray.source, -ray.direction);
-    if (r < 0) return LearnedDensity::kNoLeaf;
-    const PortalCrossing& c = crossings.front();
-    const int b = bin(r, c.triangle);
-    return learned_->leaf(b, 2 * c.u1 - 1, 2 * c.u2 - 1);
+    if (r < 0) return leaves;
+    for (std::size_t k = 0; k < std::min(leaves.size(), crossings.size()); ++k) {
+        const PortalCrossing& c = crossings[k];
+        leaves[k] = learned_->leaf(bin(r, c.triangle), 2 * c.u1 - 1, 2 * c.u2 - 1);
+    }
+    return leaves;
 }
 
 EmittedRay PortalAdaptiveEmission::sample_through_portals(Rng& rng) const {
@@ -204,7 +208,8 @@ void PortalAdaptiveEmission::feedback(const EmittedRay& ray, const RayOutcome& o
     if (portal_.portals()->empty()) return adaptive_->feedback(ray, outcome);
     adaptive_share_.record(ray.first_part_probability, outcome.sum_y2, kDrawCost + outcome.traced);
     adaptive_->feedback(ray, outcome, ray.first_part_probability);
-    learned_->record(ray.second_cell, outcome.sum_a2, 1.0 - ray.first_part_probability);
+    for (uint32_t leaf : ray.second_cells)
+        learned_->record(leaf, outcome.sum_a2, 1.0 - ray.first_part_probability);
 }
 
 void PortalAdaptiveEmission::end_pass() {

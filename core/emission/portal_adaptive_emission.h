@@ -13,6 +13,7 @@
 // cell's rays count in expectation as many as the part's own draws there and its mean is, in
 // expectation, the one its own rays give. Without portals (no portal faces, and no glass panes
 // standing in for them) it is `adaptive`.
+#include <array>
 #include <memory>
 
 #include "emission/adaptive_emission.h"
@@ -63,23 +64,26 @@ class PortalAdaptiveEmission : public EmissionStrategy {
     int bin(int region, uint32_t triangle) const {
         return region * static_cast<int>(triangles_) + static_cast<int>(triangle);
     }
-    // Learned density of a daylight line, given the portal crossings it makes and the leaf of
-    // the first (through_portals_leaf).
+    // The learned through-portals leaves of a line's first two crossings (kNoLeaf for none):
+    // the cells it teaches. Crossings come sorted by triangle, so a hull's face other than its
+    // lowest-numbered one would never learn from the lines through it if only the first did.
+    using Leaves = std::array<uint32_t, 2>;
+    Leaves through_portals_leaves(const EmittedRay& ray,
+                                  const std::vector<PortalCrossing>& crossings) const;
+    // Learned density of a daylight line, given the portal crossings it makes and the leaves
+    // of the first two.
     double learned_density(const EmittedRay& ray, const std::vector<PortalCrossing>& crossings,
-                           uint32_t first_leaf) const;
+                           const Leaves& leaves) const;
     // The density of the part that emits through the portals: `portal` and the learned one.
     // The whole strategy's density from the adaptive part's and the crossings.
     double mixture(const EmittedRay& ray, double adaptive_density,
-                   const std::vector<PortalCrossing>& crossings, uint32_t first_leaf) const;
+                   const std::vector<PortalCrossing>& crossings, const Leaves& leaves) const;
     double through_portals_density(const EmittedRay& ray,
                                    const std::vector<PortalCrossing>& crossings,
-                                   uint32_t first_leaf) const;
-    // Sets the ray's flux, first_part_probability and second_cell from the mixture.
+                                   const Leaves& leaves) const;
+    // Sets the ray's flux, first_part_probability and second_cells from the mixture.
     void weigh(EmittedRay& ray, double adaptive_density,
                const std::vector<PortalCrossing>& crossings) const;
-    // The learned through-portals leaf of a line (its first crossing's), kNoLeaf for none.
-    uint32_t through_portals_leaf(const EmittedRay& ray,
-                                  const std::vector<PortalCrossing>& crossings) const;
     EmittedRay propose_learned(Rng& rng) const;
     EmittedRay sample_through_portals(Rng& rng) const;
 

@@ -243,7 +243,7 @@ void Session::trace_forward(uint64_t n, uint64_t pass_seed, bool learns, bool le
                                 if (learns)
                                     feedback.push_back({ray.cell,
                                                         ray.first_part_probability,
-                                                        ray.second_cell,
+                                                        ray.second_cells,
                                                         {0.0, 0.0, ray.flux.is_black() ? 0 : 1}});
                                 continue;
                             }
@@ -259,7 +259,7 @@ void Session::trace_forward(uint64_t n, uint64_t pass_seed, bool learns, bool le
                                 feedback.push_back(
                                     {ray.cell,
                                      ray.first_part_probability,
-                                     ray.second_cell,
+                                     ray.second_cells,
                                      {g_over_p > 0 ? sum_sq / (g_over_p * g_over_p) : 0.0, sum_sq,
                                       traced}});
                             if (samples.traced >= next_traced_check) {
@@ -377,7 +377,7 @@ bool Session::run_pass(const std::function<bool()>& stop) {
                 for (const RayFeedback& f : chunk) {
                     ray.cell = f.cell;
                     ray.first_part_probability = f.first_part_probability;
-                    ray.second_cell = f.second_cell;
+                    ray.second_cells = f.second_cells;
                     strategy_->feedback(ray, f.outcome);
                 }
                 chunk.clear();

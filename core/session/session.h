@@ -4,6 +4,7 @@
 // pass runs in another thread; snapshot() reads several of one moment.
 #include <tbb/task_arena.h>
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <functional>
@@ -154,7 +155,7 @@ class Session {
     struct RayFeedback {
         uint32_t cell;
         float first_part_probability;
-        uint32_t second_cell;
+        std::array<uint32_t, 2> second_cells;
         RayOutcome outcome;
     };
     std::vector<std::vector<RayFeedback>> chunk_feedback_;

@@ -17,14 +17,20 @@
 namespace fenestra {
 namespace {
 
+// The parallelogram o, o + u, o + u + v, o + v as two triangles with portal tag `tag`.
+void add_quad(SceneDesc& d, const std::string& name, Vec3 o, Vec3 u, Vec3 v, const Material& m,
+              int tag) {
+    const Vec3 p[4] = {o, o + u, o + u + v, o + v};
+    std::vector<double> verts;
+    for (const Vec3& q : p) verts.insert(verts.end(), {q.x, q.y, q.z});
+    d.add_mesh(name, verts, {0, 1, 2, 0, 2, 3}, m, {tag, tag});
+}
+
 // A room with one tagged window in its south wall, a lamp, and an open floor outside it.
 SceneDesc room() {
     SceneDesc d;
     auto quad = [&](const std::string& name, Vec3 o, Vec3 u, Vec3 v, const Material& m, int tag) {
-        const Vec3 p[4] = {o, o + u, o + u + v, o + v};
-        std::vector<double> verts;
-        for (const Vec3& q : p) verts.insert(verts.end(), {q.x, q.y, q.z});
-        d.add_mesh(name, verts, {0, 1, 2, 0, 2, 3}, m, {tag, tag});
+        add_quad(d, name, o, u, v, m, tag);
     };
     quad("window", {1, 0, 1}, {1.5, 0, 0}, {0, 0, 1.2}, Material::glass(1.52, 0.96), 1);
     quad("floor", {-3, -6, 0}, {10, 0, 0}, {0, 12, 0}, Material::diffuse(Rgb(0.3)), 0);
@@ -249,6 +255,41 @@ TEST_F(LearnedEmission, PortalAdaptiveLearnsLightThatCrossesNoPortal) {
                 after);
     ASSERT_GT(before, 0.0);
     EXPECT_GT(after, 15 * before);
+}
+
+// A door frame beside the window, tagged as an opening, so its portal is the frame's hull,
+// whose lines cross two of its faces; light only through the window. Crossings are listed
+// by triangle, so when only a line's first crossing learned, the hull's faces that never come
+// first kept their starting share of the learned draws for good: the draws through the frame
+// alone fell from 0.226 to 0.133 then (0.134 at seed 27), to 0.077 now (0.075); the rest is
+// the defensive shares'.
+TEST_F(LearnedEmission, PortalAdaptiveLearnsEveryFaceOfAnOpeningsHull) {
+    desc_ = room();
+    auto frame = [&](Vec3 o, Vec3 u, Vec3 v) {
+        add_quad(desc_, "frame", o, u, v, Material::diffuse(Rgb(0.5)),
+                 static_cast<int>(PortalTag::Opening));
+    };
+    frame({3, 0, 0}, {0, 0.2, 0}, {0, 0, 2});  // jambs
+    frame({4, 0, 0}, {0, 0.2, 0}, {0, 0, 2});
+    frame({3, 0, 2}, {1, 0, 0}, {0, 0.2, 0});  // lintel and threshold
+    frame({3, 0, 0}, {1, 0, 0}, {0, 0.2, 0});
+    scene_ = std::make_unique<Scene>(desc_);
+    sources_ = std::make_unique<LightSources>(*scene_, Sky::cie(12, 35, 190, 10000, 0),
+                                              Sun(35, 190, 60000));
+    PortalAdaptiveEmission em(*sources_, PortalAdaptiveEmission::kDefaultDefensive, tags());
+    ASSERT_EQ(em.portals()->triangles().size(), 2u + 12u);
+    auto through_frame_only = [&](const EmittedRay& ray) {
+        return !ray.radiance.is_black() && ray.source != Source::Surface && !through_window(ray) &&
+               em.portals()->crossings(ray.origin, ray.direction) > 0;
+    };
+    Rng rng(26, 1);
+    const double before = fraction_of_draws(em, rng, through_frame_only);
+    train(em, 8, rng, [&](const EmittedRay& ray) { return through_window(ray) ? 100.0 : 0.0; });
+    const double after = fraction_of_draws(em, rng, through_frame_only);
+    std::printf("    portal+adaptive's draws through the frame alone: %.4f before, %.4f after\n",
+                before, after);
+    ASSERT_GT(before, 0.0);
+    EXPECT_LT(after, before / 2.5);
 }
 
 }  // namespace
