@@ -81,12 +81,12 @@ double PortalAdaptiveEmission::learned_density(const EmittedRay& ray,
     // triangle P(bin) p(v | bin) p(point | bin) / |v·n_t|, where the learned density per unit
     // area of the square [-1,1]² (area 4) is 4 / S_t per unit area of the triangle.
     double sum = 0;
-    for (const PortalCrossing& c : crossings) {
+    for (std::size_t k = 0; k < crossings.size(); ++k) {
+        const PortalCrossing& c = crossings[k];
         const PortalTriangle& tri = portals.triangles()[c.triangle];
         const double cos_t = std::abs(dot(v, tri.normal));
         if (cos_t <= 0) continue;
         const int b = bin(r, c.triangle);
-        const std::size_t k = &c - crossings.data();
         const uint32_t leaf =
             k < leaves.size() ? leaves[k] : learned_->leaf(b, 2 * c.u1 - 1, 2 * c.u2 - 1);
         const double learned = learned_->density(b, leaf);

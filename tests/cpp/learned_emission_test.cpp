@@ -29,14 +29,12 @@ void add_quad(SceneDesc& d, const std::string& name, Vec3 o, Vec3 u, Vec3 v, con
 // A room with one tagged window in its south wall, a lamp, and an open floor outside it.
 SceneDesc room() {
     SceneDesc d;
-    auto quad = [&](const std::string& name, Vec3 o, Vec3 u, Vec3 v, const Material& m, int tag) {
-        add_quad(d, name, o, u, v, m, tag);
-    };
-    quad("window", {1, 0, 1}, {1.5, 0, 0}, {0, 0, 1.2}, Material::glass(1.52, 0.96), 1);
-    quad("floor", {-3, -6, 0}, {10, 0, 0}, {0, 12, 0}, Material::diffuse(Rgb(0.3)), 0);
-    quad("back", {0, 3, 0}, {4, 0, 0}, {0, 0, 2.5}, Material::diffuse(Rgb(0.6)), 0);
+    add_quad(d, "window", {1, 0, 1}, {1.5, 0, 0}, {0, 0, 1.2}, Material::glass(1.52, 0.96), 1);
+    add_quad(d, "floor", {-3, -6, 0}, {10, 0, 0}, {0, 12, 0}, Material::diffuse(Rgb(0.3)), 0);
+    add_quad(d, "back", {0, 3, 0}, {4, 0, 0}, {0, 0, 2.5}, Material::diffuse(Rgb(0.6)), 0);
     // A lamp, so surface rays (emitted by the base strategies only) are checked too.
-    quad("lamp", {1.5, 1.5, 2.4}, {0.3, 0, 0}, {0, 0.3, 0}, Material::emitter(Rgb(20000)), 0);
+    add_quad(d, "lamp", {1.5, 1.5, 2.4}, {0.3, 0, 0}, {0, 0.3, 0}, Material::emitter(Rgb(20000)),
+             0);
     return d;
 }
 
